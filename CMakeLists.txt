@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.20)
+project(set_mpi VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SET_BUILD_TESTS "Build the unit and MPI tests" ON)
+option(SET_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(glm REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and optimisation as usage requirements, so every target gets the same.
+add_library(set_flags INTERFACE)
+target_compile_options(set_flags INTERFACE -Wall -Wextra)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(set_flags INTERFACE -O3)
+endif()
+if(SET_SANITIZE)
+  target_compile_options(set_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(set_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+execute_process(COMMAND git rev-parse --short HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE SET_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SET_GIT_COMMIT)
+  set(SET_GIT_COMMIT "unknown")
+endif()
+
+# The geometry and rendering core: never includes <mpi.h>.
+file(GLOB SET_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/common/*.cpp)
+add_library(set_common STATIC ${SET_COMMON_SOURCES})
+target_include_directories(set_common PUBLIC ${CMAKE_SOURCE_DIR}/src/common)
+target_compile_definitions(set_common PUBLIC
+  GLM_FORCE_XYZW_ONLY
+  SET_VERSION="${PROJECT_VERSION}"
+  SET_GIT_COMMIT="${SET_GIT_COMMIT}"
+  SET_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+target_link_libraries(set_common
+  PUBLIC set_flags glm::glm Threads::Threads
+  PRIVATE OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader)
+
+# The roles and the program. Only these link MPI.
+file(GLOB SET_APP_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/app/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/comm/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/host/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/pu/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/au/*.cpp)
+add_executable(set_mpi ${SET_APP_SOURCES})
+target_include_directories(set_mpi PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(set_mpi PRIVATE set_common MPI::MPI_CXX)
+set_target_properties(set_mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(SET_FUZZ)
+  add_executable(fuzz_nff ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_nff.cpp)
+  target_compile_options(fuzz_nff PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_nff PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_compile_options(set_common PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_link_libraries(fuzz_nff PRIVATE set_common)
+endif()
+
+if(SET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,183 @@
+#include "app/run_job.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <type_traits>
+
+#include "accel_factory.h"
+#include "errors.h"
+#include "host/host_output.h"
+#include "render.h"
+#include "run_report.h"
+#include "scene_setup.h"
+
+namespace setmpi {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string Gib(double bytes) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1ull << 30));
+    return buf;
+}
+
+// Stops a run that would not fit in memory before anything large is allocated.
+void CheckMemory(const Options& options, const Scene& scene, const FrameSpec& frame) {
+    const double grid = double(frame.GridWidth()) * double(frame.GridHeight());
+    const double frameBytes = grid * (sizeof(int32_t) + 2 * sizeof(float) + sizeof(Vec3)) +
+                              double(frame.width) * frame.height * (4 * sizeof(float) + 3);
+    const double accelBytes = double(EstimateAcceleratorBytes(scene, options));
+    const double mailbox = double(scene.NumPrims()) * sizeof(uint32_t) * options.threads;
+    const double need = accelBytes + frameBytes + mailbox;
+    if (need > double(options.maxMemoryBytes)) {
+        throw UsageError("this run needs about " + Gib(need) + " (structure " + Gib(accelBytes) +
+                         ", image " + Gib(frameBytes) + "), more than --max-memory " +
+                         Gib(double(options.maxMemoryBytes)) +
+                         ": lower --res, --octree-height or raise --max-memory");
+    }
+}
+
+// Rows of the ray grid this rank traces. A stand-in for the PU/AU emulation of issue 5:
+// rows dealt round-robin over the ranks, results gathered on the host.
+std::vector<int> MyRows(int gridHeight, int rank, int size) {
+    std::vector<int> rows;
+    for (int j = rank; j < gridHeight; j += size) rows.push_back(j);
+    return rows;
+}
+
+static_assert(std::is_trivially_copyable_v<RenderStats>);
+
+template <typename T>
+void Append(std::vector<char>& out, const T* data, size_t n) {
+    // resize + memcpy rather than insert: g++ 12 warns falsely on insert into an empty vector.
+    const size_t at = out.size();
+    out.resize(at + n * sizeof(T));
+    std::memcpy(out.data() + at, data, n * sizeof(T));
+}
+
+template <typename T>
+void Take(const char*& in, T* data, size_t n) {
+    std::memcpy(data, in, n * sizeof(T));
+    in += n * sizeof(T);
+}
+
+std::vector<char> PackRows(const std::vector<int>& rows, const FrameBuffers& b,
+                           const RenderStats& stats) {
+    std::vector<char> out;
+    Append(out, &stats, 1);
+    const size_t w = size_t(b.gridWidth);
+    for (int row : rows) {
+        const size_t k = size_t(row) * w;
+        Append(out, &row, 1);
+        Append(out, b.ids.data() + k, w);
+        Append(out, b.t.data() + k, w);
+        Append(out, b.cosine.data() + k, w);
+        Append(out, b.color.data() + k, w);
+    }
+    return out;
+}
+
+void UnpackRows(const std::vector<char>& in, FrameBuffers& b, RenderStats& stats) {
+    const char* p = in.data();
+    const char* end = p + in.size();
+    RenderStats theirs;
+    Take(p, &theirs, 1);
+    stats += theirs;
+    const size_t w = size_t(b.gridWidth);
+    while (p < end) {
+        int row = 0;
+        Take(p, &row, 1);
+        const size_t k = size_t(row) * w;
+        Take(p, b.ids.data() + k, w);
+        Take(p, b.t.data() + k, w);
+        Take(p, b.cosine.data() + k, w);
+        Take(p, b.color.data() + k, w);
+    }
+}
+
+}  // namespace
+
+int RunJob(MpiSession& mpi, const Options& options) {
+    const auto tStart = Clock::now();
+    const bool isHost = mpi.Rank() == 0;
+    mpi.SetRole(mpi.Size() == 1 ? "host+PU+AU" : (isHost ? "host" : "PU"));
+
+    PreparedScene prepared = PrepareScene(options);
+    const Scene& scene = prepared.scene;
+    if (isHost && !options.quiet) {
+        for (const auto& w : prepared.warnings) {
+            std::fprintf(stderr, "set_mpi: warning: %s: %s\n", options.scenePath.c_str(),
+                         w.c_str());
+        }
+    }
+
+    FrameSpec frame;
+    frame.width = scene.camera.width;
+    frame.height = scene.camera.height;
+    frame.corners = options.spd;
+    frame.fov = options.fov;
+    CheckMemory(options, scene, frame);
+
+    const auto tBuild = Clock::now();
+    RunReport report;
+    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, options, report.accelInfo);
+    const double accelSeconds = Since(tBuild);
+
+    FrameBuffers buffers;
+    buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    const std::vector<int> rows = MyRows(frame.GridHeight(), mpi.Rank(), mpi.Size());
+    const bool showProgress =
+        isHost && !options.quiet && options.progress.value_or(isatty(STDERR_FILENO) != 0);
+    RenderStats stats;
+    const auto tTrace = Clock::now();
+    {
+        Renderer renderer(scene, *accel, options, frame);
+        ProgressBar progress(rows.size(), showProgress, "tracing");
+        const bool complete = renderer.RenderRows(rows, buffers, stats, &progress);
+        progress.Finish();
+        if (!complete) throw Interruption("interrupted: no output written");
+    }
+    const double traceSecondsLocal = Since(tTrace);
+
+    if (mpi.Size() > 1) {
+        std::vector<std::vector<char>> parts = GatherBytes(PackRows(rows, buffers, stats), 0);
+        if (isHost) {
+            stats = RenderStats{};
+            for (const auto& part : parts) UnpackRows(part, buffers, stats);
+        }
+    }
+    const double traceSeconds = Since(tTrace);
+    if (!isHost) return 0;
+
+    report.accel = AccelName(options.accel);
+    report.ranks = mpi.Size();
+    report.width = frame.width;
+    report.height = frame.height;
+    DescribeScene(scene, report);
+    report.stats = stats;
+    report.accelBytes = accel->Bytes();
+    report.loadSeconds = prepared.loadSeconds;
+    report.preprocessSeconds = prepared.buildSeconds + accelSeconds;
+    report.traceSeconds = traceSeconds;
+    report.argv = options.argv;
+    RankReport me;
+    me.rank = 0;
+    me.role = mpi.Role();
+    me.rays = stats.Total().rays;
+    me.busySeconds = traceSecondsLocal;
+    report.perRank.push_back(me);
+    report.totalSeconds = Since(tStart);
+    WriteRunOutputs(options, frame, buffers, report);
+    if (!options.quiet) std::fputs(SummaryText(report).c_str(), stderr);
+    return 0;
+}
+
+}  // namespace setmpi

@@ -1,0 +1,40 @@
+// The only code that calls MPI: initialisation and finalisation as RAII, the rank's identity,
+// error checking that names the call, the MPI error string, the rank and its role.
+#pragma once
+
+#include <mpi.h>
+
+#include <string>
+#include <vector>
+
+namespace setmpi {
+
+class MpiSession {
+public:
+    MpiSession(int& argc, char**& argv);
+    ~MpiSession();
+    MpiSession(const MpiSession&) = delete;
+    MpiSession& operator=(const MpiSession&) = delete;
+
+    int Rank() const { return rank_; }
+    int Size() const { return size_; }
+    const std::string& Role() const { return role_; }
+    void SetRole(std::string role) { role_ = std::move(role); }
+    // "[rank 3 AU]"
+    std::string Prefix() const;
+    // Ends the whole job after printing why; never returns.
+    [[noreturn]] void Abort(const std::string& why, int code) const;
+
+private:
+    int rank_ = 0;
+    int size_ = 1;
+    std::string role_ = "host";
+};
+
+// Throws std::runtime_error naming the call and MPI_Error_string when rc != MPI_SUCCESS.
+void CheckMpi(int rc, const char* call);
+
+// Gathers variable-sized byte blocks to rank 0 (set-up and final reductions only).
+std::vector<std::vector<char>> GatherBytes(const std::vector<char>& mine, int root);
+
+}  // namespace setmpi

@@ -1,0 +1,64 @@
+// The interface every acceleration structure implements (classical, octree, SET), and the
+// per-thread context that holds its mailbox and counters.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry.h"
+#include "scene.h"
+
+namespace setmpi {
+
+// Counters of one thread's tracing work; summed over threads and ranks at the end.
+struct TraceCounters {
+    uint64_t rays = 0;
+    uint64_t attempted = 0;      // iAtt: ray-primitive tests actually made
+    uint64_t avoided = 0;        // iAvd: repeats skipped by the mailbox
+    uint64_t testHits = 0;       // tests that found an intersection inside the ray's interval
+    uint64_t steps = 0;          // traversal steps (octree leaves, SET slices)
+    uint64_t skippedByMarks = 0; // candidates dropped by marks (SET)
+
+    TraceCounters& operator+=(const TraceCounters& o) {
+        rays += o.rays;
+        attempted += o.attempted;
+        avoided += o.avoided;
+        testHits += o.testHits;
+        steps += o.steps;
+        skippedByMarks += o.skippedByMarks;
+        return *this;
+    }
+};
+
+// Mutable per-thread state: mailbox stamps (5.5.2) and counters. One per worker thread.
+struct TraceContext {
+    TraceCounters counters;
+    std::vector<uint32_t> mailbox;  // last ray stamp that tested each primitive id
+    uint32_t stamp = 0;
+
+    explicit TraceContext(size_t nPrims = 0) : mailbox(nPrims, 0) {}
+    // Starts a new ray for mailboxing; clears the stamps when the counter wraps.
+    void NextRay() {
+        if (++stamp == 0) {
+            std::fill(mailbox.begin(), mailbox.end(), 0u);
+            stamp = 1;
+        }
+    }
+};
+
+class Accelerator {
+public:
+    virtual ~Accelerator() = default;
+    virtual std::string Name() const = 0;
+    // Nearest hit in ray.t (ties to the lower id); an invalid Hit for a miss.
+    virtual Hit Intersect(const Ray& ray, TraceContext& ctx) const = 0;
+    // Any hit in ray.t (shadow rays).
+    virtual bool Occluded(const Ray& ray, TraceContext& ctx) const = 0;
+    // Bytes of the structure beyond the scene itself.
+    virtual size_t Bytes() const = 0;
+};
+
+}  // namespace setmpi

@@ -1,0 +1,58 @@
+#include "accel_factory.h"
+
+#include "classical.h"
+#include "errors.h"
+#include "octree.h"
+
+namespace setmpi {
+namespace {
+
+OctreeOptions ToOctreeOptions(const Options& o) {
+    OctreeOptions oo;
+    oo.maxHeight = o.octreeHeight;
+    oo.bucketSize = o.octreeBucket;
+    oo.minVoxelFraction = float(o.octreeMinVoxel);
+    return oo;
+}
+
+}  // namespace
+
+std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& options,
+                                             InfoList& info) {
+    switch (options.accel) {
+        case AccelKind::kClassical:
+            return std::make_unique<Classical>(scene);
+        case AccelKind::kOctree: {
+            auto octree = std::make_unique<Octree>(scene, ToOctreeOptions(options));
+            const OctreeStats& st = octree->Stats();
+            info.emplace_back("octree_nodes", std::to_string(st.nodes));
+            info.emplace_back("octree_leaves", std::to_string(st.leaves));
+            info.emplace_back("octree_empty_leaves", std::to_string(st.emptyLeaves));
+            info.emplace_back("octree_max_depth", std::to_string(st.maxDepth));
+            info.emplace_back("octree_references", std::to_string(st.refs));
+            return octree;
+        }
+        case AccelKind::kSet:
+            throw UsageError("--accel set is not built yet; use --accel octree or classical");
+    }
+    return nullptr;
+}
+
+size_t EstimateAcceleratorBytes(const Scene& scene, const Options& options) {
+    switch (options.accel) {
+        case AccelKind::kClassical: return scene.NumPrims() * sizeof(uint32_t);
+        case AccelKind::kOctree: return EstimateOctreeBytes(scene, ToOctreeOptions(options));
+        case AccelKind::kSet: return 0;
+    }
+    return 0;
+}
+
+size_t SceneBytes(const Scene& s) {
+    return s.prims.size() * sizeof(PrimRef) + s.spheres.size() * sizeof(Sphere) +
+           s.triangles.size() * sizeof(Triangle) + s.polygons.size() * sizeof(Polygon) +
+           s.polygonVertices.size() * sizeof(Vec3) + s.cones.size() * sizeof(Cone) +
+           s.primBounds.size() * sizeof(Aabb) + s.vertexNormals.size() * sizeof(Vec3) +
+           s.normalOffset.size() * sizeof(uint32_t);
+}
+
+}  // namespace setmpi

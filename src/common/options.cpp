@@ -1,0 +1,319 @@
+#include "options.h"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "errors.h"
+
+namespace setmpi {
+namespace {
+
+// One command-line option: how it is written, its argument, default and meaning.
+struct OptionSpec {
+    std::string names;  // "-o, --output" style: the first long or short name is matched
+    std::string arg;    // empty: a flag
+    std::string defaultValue;
+    std::string help;
+    std::function<void(Options&, const std::string& name, const std::string& value)> apply;
+};
+
+[[noreturn]] void Bad(const std::string& option, const std::string& value,
+                      const std::string& expected) {
+    throw UsageError("option " + option + ": '" + value + "' is not " + expected);
+}
+
+double ParseDouble(const std::string& option, const std::string& s) {
+    double v = 0.0;
+    const char* end = s.data() + s.size();
+    auto [p, ec] = std::from_chars(s.data(), end, v);
+    if (ec != std::errc() || p != end || !std::isfinite(v)) Bad(option, s, "a finite number");
+    return v;
+}
+
+int64_t ParseInt(const std::string& option, const std::string& s, int64_t lo, int64_t hi) {
+    int64_t v = 0;
+    const char* end = s.data() + s.size();
+    auto [p, ec] = std::from_chars(s.data(), end, v);
+    if (ec != std::errc() || p != end || v < lo || v > hi) {
+        Bad(option, s, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return v;
+}
+
+std::vector<double> ParseList(const std::string& option, const std::string& s, size_t nMin,
+                              size_t nMax) {
+    std::vector<double> out;
+    std::stringstream ss(s);
+    std::string part;
+    while (std::getline(ss, part, ',')) out.push_back(ParseDouble(option, part));
+    if (out.size() < nMin || out.size() > nMax || s.empty() || s.back() == ',') {
+        Bad(option, s,
+            nMin == nMax ? std::to_string(nMin) + " comma-separated numbers"
+                         : std::to_string(nMin) + " to " + std::to_string(nMax) +
+                               " comma-separated numbers");
+    }
+    return out;
+}
+
+DVec3 ParseVec3(const std::string& option, const std::string& s) {
+    auto v = ParseList(option, s, 3, 3);
+    return DVec3(v[0], v[1], v[2]);
+}
+
+void ParseWxH(const std::string& option, const std::string& s, int& w, int& h) {
+    const size_t x = s.find('x');
+    if (x == std::string::npos) Bad(option, s, "WxH (for example 512x512)");
+    w = int(ParseInt(option, s.substr(0, x), 1, 1 << 16));
+    h = int(ParseInt(option, s.substr(x + 1), 1, 1 << 16));
+}
+
+const std::vector<OptionSpec>& Specs() {
+    static const std::vector<OptionSpec> specs = {
+        {"-o, --output", "FILE.exr", "SCENE-STEM.exr in the current folder",
+         "output image (OpenEXR, linear RGB; depth in --mode primary)",
+         [](Options& o, auto&, auto& v) { o.outputExr = v; }},
+        {"--preview", "FILE.png", "beside the EXR", "tone-mapped sRGB PNG preview",
+         [](Options& o, auto&, auto& v) { o.previewPng = v; }},
+        {"--res", "WxH", "the scene's resolution (512x512 with --spd)",
+         "image size in pixels",
+         [](Options& o, auto& n, auto& v) {
+             int w, h;
+             ParseWxH(n, v, w, h);
+             o.width = w;
+             o.height = h;
+         }},
+        {"--spp", "N", "1", "samples per pixel",
+         [](Options& o, auto& n, auto& v) { o.spp = int(ParseInt(n, v, 1, 4096)); }},
+        {"--spd", "", "off",
+         "the SPD testing procedure: 512x512 from a 513x513 grid of corner rays, depth 5",
+         [](Options& o, auto&, auto&) { o.spd = true; }},
+        {"--fov", "edges|centers", "edges",
+         "with --spd: the angle spans the outer ray grid (edges) or the outer pixel centres",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "edges") o.fov = FovConvention::kEdges;
+             else if (v == "centers") o.fov = FovConvention::kCenters;
+             else Bad(n, v, "edges or centers");
+         }},
+        {"--mode", "shade|primary", "shade",
+         "full shading, or the nearest hit of one ray per pixel (traversal benchmarks)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "shade") o.mode = Mode::kShade;
+             else if (v == "primary") o.mode = Mode::kPrimary;
+             else Bad(n, v, "shade or primary");
+         }},
+        {"--hits", "FILE.bin", "none",
+         "with --mode primary or --spd: the hit map (interface.md format)",
+         [](Options& o, auto&, auto& v) { o.hitsPath = v; }},
+        {"--stats", "FILE.json", "none", "statistics as JSON",
+         [](Options& o, auto&, auto& v) { o.statsPath = v; }},
+        {"--accel", "set|octree|classical", "octree",
+         "acceleration structure: SET, Glassner octree, brute force",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "set") o.accel = AccelKind::kSet;
+             else if (v == "octree") o.accel = AccelKind::kOctree;
+             else if (v == "classical") o.accel = AccelKind::kClassical;
+             else Bad(n, v, "set, octree or classical");
+         }},
+        {"--cells", "N|NxM", "chosen per slice", "SET cells per slice",
+         [](Options& o, auto& n, auto& v) {
+             if (v.find('x') != std::string::npos) {
+                 ParseWxH(n, v, o.cellsX, o.cellsY);
+             } else {
+                 o.cellsX = o.cellsY = int(ParseInt(n, v, 1, 1 << 16));
+             }
+         }},
+        {"--octree-height", "H", "8", "octree: maximum height (0: one leaf)",
+         [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},
+        {"--octree-bucket", "N", "8", "octree: split a node holding more than N objects",
+         [](Options& o, auto& n, auto& v) { o.octreeBucket = int(ParseInt(n, v, 1, 1 << 20)); }},
+        {"--octree-min-voxel", "F", "1e-4",
+         "octree: smallest voxel edge, as a fraction of the root's edge",
+         [](Options& o, auto& n, auto& v) {
+             o.octreeMinVoxel = ParseDouble(n, v);
+             if (!(o.octreeMinVoxel > 0 && o.octreeMinVoxel <= 1)) Bad(n, v, "in (0, 1]");
+         }},
+        {"--max-depth", "D", "5", "maximum depth of the intensity tree (eye ray = 1)",
+         [](Options& o, auto& n, auto& v) { o.maxDepth = int(ParseInt(n, v, 1, 64)); }},
+        {"--two-sided", "none|patches|all", "none",
+         "make pp patches, or everything, two-sided (transmitters always are)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "none") o.twoSided = TwoSided::kNone;
+             else if (v == "patches") o.twoSided = TwoSided::kPatches;
+             else if (v == "all") o.twoSided = TwoSided::kAll;
+             else Bad(n, v, "none, patches or all");
+         }},
+        {"--half", "", "off", "write the EXR in half floats instead of floats",
+         [](Options& o, auto&, auto&) { o.halfFloat = true; }},
+        {"--from", "X,Y,Z", "the scene's", "camera position",
+         [](Options& o, auto& n, auto& v) { o.from = ParseVec3(n, v); }},
+        {"--at", "X,Y,Z", "the scene's", "point at the image centre",
+         [](Options& o, auto& n, auto& v) { o.at = ParseVec3(n, v); }},
+        {"--up", "X,Y,Z", "the scene's", "camera up vector",
+         [](Options& o, auto& n, auto& v) {
+             o.up = ParseVec3(n, v);
+             if (glm::length(*o.up) == 0.0) Bad(n, v, "a non-zero vector");
+         }},
+        {"--angle", "DEG", "the scene's", "vertical view angle in degrees",
+         [](Options& o, auto& n, auto& v) {
+             o.angle = ParseDouble(n, v);
+             if (!(*o.angle > 0 && *o.angle < 180)) Bad(n, v, "an angle in (0, 180)");
+         }},
+        {"--light", "X,Y,Z[,R,G,B]", "the scene's",
+         "a positional light; repeat for more; replaces the scene's lights",
+         [](Options& o, auto& n, auto& v) {
+             auto c = ParseList(n, v, 3, 6);
+             if (c.size() != 3 && c.size() != 6) Bad(n, v, "3 or 6 comma-separated numbers");
+             LightOverride l;
+             l.position = DVec3(c[0], c[1], c[2]);
+             if (c.size() == 6) {
+                 l.color = Vec3(float(c[3]), float(c[4]), float(c[5]));
+                 l.hasColor = true;
+             }
+             o.lights.push_back(l);
+         }},
+        {"--seed", "N", "1", "seed of every random choice",
+         [](Options& o, auto& n, auto& v) {
+             o.seed = uint64_t(ParseInt(n, v, 0, INT64_MAX));
+         }},
+        {"--threads", "N", "1", "worker threads inside one process",
+         [](Options& o, auto& n, auto& v) { o.threads = int(ParseInt(n, v, 1, 1024)); }},
+        {"--max-memory", "SIZE", "half of physical memory",
+         "stop before building structures larger than this (e.g. 4G, 512M)",
+         [](Options& o, auto& n, auto& v) { o.maxMemoryBytes = ParseByteSize(n, v); }},
+        {"-q, --quiet", "", "off", "no progress bar, no summary",
+         [](Options& o, auto&, auto&) { o.quiet = true; }},
+        {"--progress", "", "on when stderr is a terminal", "force the progress bar on",
+         [](Options& o, auto&, auto&) { o.progress = true; }},
+        {"--no-progress", "", "", "force the progress bar off",
+         [](Options& o, auto&, auto&) { o.progress = false; }},
+        {"-h, --help", "", "", "this text", nullptr},
+        {"--version", "", "", "version and build information", nullptr},
+    };
+    return specs;
+}
+
+bool Matches(const OptionSpec& spec, const std::string& name) {
+    std::stringstream ss(spec.names);
+    std::string n;
+    while (std::getline(ss, n, ',')) {
+        while (!n.empty() && n.front() == ' ') n.erase(n.begin());
+        if (n == name) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+const char* AccelName(AccelKind a) {
+    switch (a) {
+        case AccelKind::kSet: return "set";
+        case AccelKind::kOctree: return "octree";
+        case AccelKind::kClassical: return "classical";
+    }
+    return "?";
+}
+
+uint64_t ParseByteSize(const std::string& option, const std::string& value) {
+    if (value.empty()) Bad(option, value, "a size such as 4G, 512M or 1000000");
+    std::string digits = value;
+    uint64_t mult = 1;
+    const char last = char(std::toupper(static_cast<unsigned char>(value.back())));
+    if (last == 'K' || last == 'M' || last == 'G' || last == 'T') {
+        digits.pop_back();
+        mult = last == 'K' ? 1ull << 10 : last == 'M' ? 1ull << 20 : last == 'G' ? 1ull << 30 : 1ull << 40;
+    }
+    const double v = ParseDouble(option, digits);
+    if (!(v > 0) || v * double(mult) > 1e18) Bad(option, value, "a positive size such as 4G");
+    return uint64_t(v * double(mult));
+}
+
+uint64_t DefaultMaxMemory() {
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    const long pageSize = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || pageSize <= 0) return 4ull << 30;
+    return uint64_t(pages) * uint64_t(pageSize) / 2;
+}
+
+ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
+    options.argv.assign(argv, argv + argc);
+    const auto& specs = Specs();
+    for (int i = 1; i < argc; ++i) {
+        std::string arg = argv[i];
+        if (arg == "-h" || arg == "--help") return ParseOutcome::kHelp;
+        if (arg == "--version") return ParseOutcome::kVersion;
+        if (arg.size() > 1 && arg[0] == '-') {
+            std::string name = arg, value;
+            bool hasInlineValue = false;
+            if (const size_t eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
+                name = arg.substr(0, eq);
+                value = arg.substr(eq + 1);
+                hasInlineValue = true;
+            }
+            const OptionSpec* spec = nullptr;
+            for (const auto& s : specs) {
+                if (Matches(s, name)) spec = &s;
+            }
+            if (!spec || !spec->apply) {
+                throw UsageError("unknown option " + name + " (set_mpi --help lists them)");
+            }
+            if (!spec->arg.empty()) {
+                if (!hasInlineValue) {
+                    if (i + 1 >= argc) {
+                        throw UsageError("option " + name + " needs a value: " + spec->arg);
+                    }
+                    value = argv[++i];
+                }
+            } else if (hasInlineValue) {
+                throw UsageError("option " + name + " takes no value");
+            }
+            spec->apply(options, name, value);
+        } else {
+            if (!options.scenePath.empty()) {
+                throw UsageError("two scene files given: '" + options.scenePath + "' and '" +
+                                 arg + "'");
+            }
+            options.scenePath = arg;
+        }
+    }
+    if (options.scenePath.empty()) {
+        throw UsageError("no scene file given (usage: set_mpi SCENE.nff|SCENE.obj [options])");
+    }
+    if (!options.hitsPath.empty() && options.mode != Mode::kPrimary && !options.spd) {
+        throw UsageError("option --hits needs --mode primary or --spd");
+    }
+    if (options.maxMemoryBytes == 0) options.maxMemoryBytes = DefaultMaxMemory();
+    return ParseOutcome::kRun;
+}
+
+std::string HelpText() {
+    std::ostringstream out;
+    out << "set_mpi: an exact ray tracer built on the Slicing Extent Technique (SET)\n\n"
+           "usage: set_mpi SCENE.nff|SCENE.obj [options]\n"
+           "       mpirun -np N set_mpi SCENE [options]\n\n"
+           "options (default in brackets):\n";
+    for (const auto& s : Specs()) {
+        std::string left = "  " + s.names + (s.arg.empty() ? "" : " " + s.arg);
+        out << left;
+        if (left.size() < 34) {
+            out << std::string(34 - left.size(), ' ');
+        } else {
+            out << "\n" << std::string(34, ' ');
+        }
+        out << s.help;
+        if (!s.defaultValue.empty()) out << " [" << s.defaultValue << "]";
+        out << "\n";
+    }
+    out << "\nexit codes: 0 success, 1 run-time failure, 2 bad input or usage\n";
+    return out.str();
+}
+
+std::string VersionText() {
+    return std::string("set_mpi ") + SET_VERSION + " (commit " + SET_GIT_COMMIT + ", " +
+           SET_BUILD_TYPE + " build, g++ " + __VERSION__ + ")\n";
+}
+
+}  // namespace setmpi

@@ -1,0 +1,77 @@
+// The command line of set_mpi: one table of options, each with its default and help, from
+// which both the parser and --help are made, so the two cannot drift apart.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry.h"
+#include "scene.h"
+
+namespace setmpi {
+
+enum class Mode { kShade, kPrimary };
+enum class AccelKind { kSet, kOctree, kClassical };
+enum class FovConvention { kEdges, kCenters };
+
+struct LightOverride {
+    DVec3 position{0.0};
+    Vec3 color{1.0f};
+    bool hasColor = false;
+};
+
+struct Options {
+    std::string scenePath;
+    std::string outputExr;     // default: SCENE-STEM.exr in the current folder
+    std::string previewPng;    // default: beside the EXR
+    std::string hitsPath;      // --hits
+    std::string statsPath;     // --stats
+    std::optional<int> width, height;
+    int spp = 1;
+    bool spd = false;
+    Mode mode = Mode::kShade;
+    AccelKind accel = AccelKind::kOctree;
+    int cellsX = 0, cellsY = 0;  // 0: chosen by the structure
+    uint64_t seed = 1;
+    int threads = 1;
+    bool quiet = false;
+    std::optional<bool> progress;  // unset: on when stderr is a terminal
+    int maxDepth = 5;
+    TwoSided twoSided = TwoSided::kNone;
+    FovConvention fov = FovConvention::kEdges;
+    bool halfFloat = false;
+
+    // Octree (Glassner 1984).
+    int octreeHeight = 8;
+    int octreeBucket = 8;
+    double octreeMinVoxel = 1e-4;  // fraction of the root cube's edge
+
+    // Camera and light overrides, for framing OBJ meshes without editing files.
+    std::optional<DVec3> from, at, up;
+    std::optional<double> angle;
+    std::vector<LightOverride> lights;
+
+    uint64_t maxMemoryBytes = 0;  // 0: the default share of the machine's memory
+    std::vector<std::string> argv;  // the command line as given, for the statistics
+};
+
+// What the command line asked for beyond a run.
+enum class ParseOutcome { kRun, kHelp, kVersion };
+
+// Parses argv; throws UsageError naming the option and what was expected.
+ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options);
+
+std::string HelpText();
+std::string VersionText();
+
+// The default of --max-memory: a share of the machine's physical memory.
+uint64_t DefaultMaxMemory();
+
+// "12G", "512M", "1000000" -> bytes; throws UsageError.
+uint64_t ParseByteSize(const std::string& option, const std::string& value);
+
+const char* AccelName(AccelKind a);
+
+}  // namespace setmpi

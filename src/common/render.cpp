@@ -1,0 +1,169 @@
+#include "render.h"
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "interrupt.h"
+#include "primitives.h"
+
+namespace setmpi {
+
+RenderStats& RenderStats::operator+=(const RenderStats& o) {
+    eye += o.eye;
+    shadow += o.shadow;
+    secondary += o.secondary;
+    primaryHit += o.primaryHit;
+    shadowBlocked += o.shadowBlocked;
+    secondaryHit += o.secondaryHit;
+    return *this;
+}
+
+TraceCounters RenderStats::Total() const {
+    TraceCounters t = eye;
+    t += shadow;
+    t += secondary;
+    return t;
+}
+
+void FrameBuffers::Resize(int w, int h) {
+    gridWidth = w;
+    gridHeight = h;
+    const size_t n = size_t(w) * size_t(h);
+    ids.assign(n, -1);
+    t.assign(n, kInf);
+    cosine.assign(n, 0.0f);
+    color.assign(n, Vec3(0.0f));
+}
+
+Renderer::Renderer(const Scene& scene, const Accelerator& accel, const Options& options,
+                   const FrameSpec& frame)
+    : scene_(scene),
+      accel_(accel),
+      options_(options),
+      frame_(frame),
+      camera_(scene.camera, scene.origin) {
+    // Lights without a colour share a total intensity as the SPD documents suggest.
+    const size_t n = scene.lights.size();
+    const float share = n ? float(std::sqrt(double(n)) / (2.0 * double(n))) : 0.0f;
+    for (const Light& l : scene.lights) lightIntensity_.push_back(l.color * share);
+}
+
+Ray Renderer::GridRay(int i, int j) const {
+    const int w = frame_.width, h = frame_.height;
+    if (!frame_.corners) return camera_.PixelRay(i, j, w, h);
+    if (frame_.fov == FovConvention::kCenters) {
+        // The angle spans the outermost ray rows (NFF.TXT's literal reading for pixel centres).
+        return camera_.ThroughImagePoint(i, j, w, h, h);
+    }
+    return camera_.CornerRay(i, j, w, h);
+}
+
+// A first, direct-lighting shading (ambient + Lambert with shadow rays); Whitted's recursive
+// reflection and refraction come with the shading work (issue 4).
+Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, TraceContext& ctx,
+                     RenderStats& stats) const {
+    if (!hit.Valid()) return scene_.background;
+    const PrimRef& ref = scene_.prims[hit.primId];
+    const Material& m = scene_.materials[ref.material];
+    const Vec3 p = ray.origin + hit.t * ray.dir;
+    Vec3 n = GeometricNormal(scene_, uint32_t(hit.primId), p);
+    if (glm::dot(n, ray.dir) > 0.0f) n = -n;
+    Vec3 c = 0.1f * m.color;
+    // Leave the surface along the normal by a few ulps of the point's magnitude and a small
+    // fraction of the primitive's size: never a fixed epsilon.
+    const Aabb& b = scene_.primBounds[hit.primId];
+    const float mag = glm::max(glm::max(std::abs(p.x), std::abs(p.y)), std::abs(p.z));
+    const float size = glm::max(glm::max(b.Extent().x, b.Extent().y), b.Extent().z);
+    const float offset = 64.0f * Gamma(1) * mag + 1e-5f * size;
+    const Vec3 start = p + offset * n;
+    for (size_t li = 0; li < scene_.lights.size(); ++li) {
+        const Vec3 toLight = scene_.lights[li].position - start;
+        const float dist = glm::length(toLight);
+        if (!(dist > 0.0f)) continue;
+        const Vec3 l = toLight / dist;
+        const float nl = glm::dot(n, l);
+        if (nl <= 0.0f) continue;
+        Ray shadow{start, l, Interval{0.0f, dist}};
+        ctx.NextRay();
+        const bool blocked = accel_.Occluded(shadow, ctx);
+        stats.shadow += ctx.counters;  // the counters were cleared after the eye ray
+        ctx.counters = TraceCounters{};
+        if (blocked) {
+            ++stats.shadowBlocked;
+            continue;
+        }
+        c += m.kd * nl * m.color * lightIntensity_[li];
+    }
+    return c;
+}
+
+void Renderer::TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx,
+                        RenderStats& stats) const {
+    const int w = frame_.GridWidth();
+    for (int i = 0; i < w; ++i) {
+        const Ray ray = GridRay(i, row);
+        ctx.NextRay();
+        const Hit hit = accel_.Intersect(ray, ctx);
+        const size_t k = size_t(row) * size_t(w) + size_t(i);
+        buffers.ids[k] = hit.primId;
+        buffers.t[k] = hit.Valid() ? hit.t : kInf;
+        if (hit.Valid()) {
+            ++stats.primaryHit;
+            const Vec3 p = ray.origin + hit.t * ray.dir;
+            buffers.cosine[k] =
+                std::abs(glm::dot(ray.dir, GeometricNormal(scene_, uint32_t(hit.primId), p)));
+        }
+        // The eye ray's own counters; shading moves shadow-ray work to stats.shadow.
+        stats.eye += ctx.counters;
+        ctx.counters = TraceCounters{};
+        if (options_.mode == Mode::kShade) buffers.color[k] = Shade(ray, hit, ctx, stats);
+    }
+}
+
+bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
+                          RenderStats& stats, ProgressBar* progress) const {
+    std::atomic<size_t> next{0};
+    const int nThreads = std::max(1, options_.threads);
+    std::vector<RenderStats> perThread(static_cast<size_t>(nThreads));
+    auto worker = [&](int tid) {
+        TraceContext ctx(scene_.NumPrims());
+        RenderStats& st = perThread[size_t(tid)];
+        for (;;) {
+            if (Interrupted()) return;
+            const size_t r = next.fetch_add(1);
+            if (r >= rows.size()) return;
+            const uint64_t raysBefore = st.eye.rays + st.shadow.rays + st.secondary.rays;
+            TraceRow(rows[r], buffers, ctx, st);
+            if (progress) {
+                progress->Advance(1, st.eye.rays + st.shadow.rays + st.secondary.rays -
+                                         raysBefore);
+            }
+        }
+    };
+    if (nThreads == 1) {
+        worker(0);
+    } else {
+        std::vector<std::thread> pool;
+        for (int t = 0; t < nThreads; ++t) pool.emplace_back(worker, t);
+        for (auto& th : pool) th.join();
+    }
+    for (const RenderStats& s : perThread) stats += s;
+    return !Interrupted();
+}
+
+std::vector<Vec3> ResolvePixels(const FrameSpec& frame, const std::vector<Vec3>& grid) {
+    if (!frame.corners) return grid;
+    const int gw = frame.GridWidth();
+    std::vector<Vec3> out(size_t(frame.width) * size_t(frame.height));
+    for (int j = 0; j < frame.height; ++j) {
+        for (int i = 0; i < frame.width; ++i) {
+            const size_t k = size_t(j) * size_t(gw) + size_t(i);
+            out[size_t(j) * size_t(frame.width) + size_t(i)] =
+                0.25f * (grid[k] + grid[k + 1] + grid[k + size_t(gw)] + grid[k + size_t(gw) + 1]);
+        }
+    }
+    return out;
+}
+
+}  // namespace setmpi

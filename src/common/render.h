@@ -1,0 +1,68 @@
+// Tracing an image: the ray grid (pixel centres, or the SPD corner grid), per-row work
+// shared by threads, and what each ray gives (hit id and t, cosine, colour).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "accel.h"
+#include "camera.h"
+#include "options.h"
+#include "progress.h"
+#include "scene.h"
+
+namespace setmpi {
+
+// The grid of rays behind an image.
+struct FrameSpec {
+    int width = 0, height = 0;  // image pixels
+    bool corners = false;       // SPD: (width+1) x (height+1) corner rays
+    FovConvention fov = FovConvention::kEdges;
+    int GridWidth() const { return corners ? width + 1 : width; }
+    int GridHeight() const { return corners ? height + 1 : height; }
+};
+
+// Ray counts by kind, as the SPD procedure and interface.md count them.
+struct RenderStats {
+    TraceCounters eye, shadow, secondary;
+    uint64_t primaryHit = 0, shadowBlocked = 0, secondaryHit = 0;
+    RenderStats& operator+=(const RenderStats& o);
+    TraceCounters Total() const;
+};
+
+// One value per grid ray, row-major from the top-left.
+struct FrameBuffers {
+    int gridWidth = 0, gridHeight = 0;
+    std::vector<int32_t> ids;
+    std::vector<float> t;
+    std::vector<float> cosine;  // |dir . normal| of the primary hit, 0 for a miss
+    std::vector<Vec3> color;    // shaded colour (mode shade)
+    void Resize(int w, int h);
+};
+
+class Renderer {
+public:
+    Renderer(const Scene& scene, const Accelerator& accel, const Options& options,
+             const FrameSpec& frame);
+    // Traces the given grid rows into `buffers` with options.threads threads. Stops early
+    // (leaving rows untouched) when interrupted; returns false then.
+    bool RenderRows(const std::vector<int>& rows, FrameBuffers& buffers, RenderStats& stats,
+                    ProgressBar* progress) const;
+
+private:
+    void TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
+    Vec3 Shade(const Ray& ray, const Hit& hit, TraceContext& ctx, RenderStats& stats) const;
+    Ray GridRay(int i, int j) const;
+
+    const Scene& scene_;
+    const Accelerator& accel_;
+    const Options& options_;
+    FrameSpec frame_;
+    Camera camera_;
+    std::vector<Vec3> lightIntensity_;
+};
+
+// The image of `frame` from its grid: corners averaged 2x2 for SPD, else the grid itself.
+std::vector<Vec3> ResolvePixels(const FrameSpec& frame, const std::vector<Vec3>& gridValues);
+
+}  // namespace setmpi

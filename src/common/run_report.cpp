@@ -1,0 +1,170 @@
+#include "run_report.h"
+
+#include <ctime>
+#include <sstream>
+
+#include "json_writer.h"
+
+namespace setmpi {
+namespace {
+
+double Ratio(double a, double b) { return b != 0.0 ? a / b : 0.0; }
+
+std::string NowIso8601() {
+    std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+void KindCounters(JsonWriter& w, const char* name, const TraceCounters& c) {
+    w.Key(name).BeginObject();
+    w.Field("rays", c.rays);
+    w.Field("attempted", c.attempted);
+    w.Field("avoided", c.avoided);
+    w.Field("test_hits", c.testHits);
+    w.Field("skipped_by_marks", c.skippedByMarks);
+    w.Field("steps", c.steps);
+    w.Field("steps_per_ray", Ratio(double(c.steps), double(c.rays)));
+    w.Field("objects_per_ray", Ratio(double(c.attempted), double(c.rays)));
+    w.EndObject();
+}
+
+}  // namespace
+
+void DescribeScene(const Scene& scene, RunReport& report) {
+    report.scene = scene.path;
+    report.spheres = scene.CountKind(PrimKind::kSphere);
+    report.triangles = scene.CountKind(PrimKind::kTriangle);
+    report.polygons = scene.CountKind(PrimKind::kPolygon);
+    report.cones = scene.CountKind(PrimKind::kCone);
+    report.degenerate = scene.nDegenerate;
+    report.nPrimitiveIds = scene.NumPrims();
+}
+
+std::string StatsJson(const RunReport& r) {
+    const TraceCounters total = r.stats.Total();
+    const uint64_t nRays = total.rays;
+    const uint64_t iTot = total.attempted + total.avoided;
+    JsonWriter w;
+    w.BeginObject();
+    w.Field("schema", 1);
+    w.Field("version", std::string(SET_VERSION) + " (" + SET_GIT_COMMIT + ")");
+    w.Key("command_line").BeginArray();
+    for (const auto& a : r.argv) w.Value(a);
+    w.EndArray();
+    w.Field("date", NowIso8601());
+    w.Field("scene", r.scene);
+    w.Field("accel", r.accel);
+    w.Field("ranks", r.ranks);
+    w.Field("width", r.width);
+    w.Field("height", r.height);
+    w.Key("primitives").BeginObject();
+    w.Field("spheres", r.spheres);
+    w.Field("triangles", r.triangles);
+    w.Field("polygons", r.polygons);
+    w.Field("cones", r.cones);
+    w.Field("degenerate_left_out", r.degenerate);
+    w.EndObject();
+    w.Key("rays").BeginObject();
+    w.Field("primary", r.stats.eye.rays);
+    w.Field("primary_hit", r.stats.primaryHit);
+    w.Field("shadow", r.stats.shadow.rays);
+    w.Field("shadow_blocked", r.stats.shadowBlocked);
+    w.Field("secondary", r.stats.secondary.rays);
+    w.Field("secondary_hit", r.stats.secondaryHit);
+    w.Field("total", nRays);
+    w.EndObject();
+    w.Key("intersections").BeginObject();
+    w.Field("attempted", total.attempted);
+    w.Field("avoided", total.avoided);
+    w.Field("total", iTot);
+    w.Field("skipped_by_marks", total.skippedByMarks);
+    w.EndObject();
+    w.Key("per_kind").BeginObject();
+    KindCounters(w, "eye", r.stats.eye);
+    KindCounters(w, "shadow", r.stats.shadow);
+    KindCounters(w, "secondary", r.stats.secondary);
+    w.EndObject();
+    w.Field("objects_per_ray", Ratio(double(total.attempted), double(nRays)));
+    w.Field("hit_ratio_pct", 100.0 * Ratio(double(total.testHits), double(iTot)));
+    w.Field("filter_ratio",
+            Ratio(double(r.nPrimitiveIds) * double(nRays), double(total.attempted)));
+    w.Field("empty_cells_pct", 0.0);
+    w.Key("slices").BeginObject();
+    w.Field("x", 0);
+    w.Field("y", 0);
+    w.Field("z", 0);
+    w.Field("duplicates_removed", 0);
+    w.EndObject();
+    w.Field("cells", 0);
+    w.Field("bytes", uint64_t(r.accelBytes));
+    w.Key("structure").BeginObject();
+    for (const auto& [k, v] : r.accelInfo) w.Field(k, v);
+    w.EndObject();
+    w.Key("time").BeginObject();
+    w.Field("load_s", r.loadSeconds);
+    w.Field("preprocess_s", r.preprocessSeconds);
+    w.Field("trace_s", r.traceSeconds);
+    w.Field("total_s", r.totalSeconds);
+    w.EndObject();
+    w.Key("mpi").BeginObject();
+    uint64_t messages = 0, bytes = 0;
+    for (const RankReport& rr : r.perRank) {
+        messages += rr.messagesSent;
+        bytes += rr.bytesSent;
+    }
+    w.Field("messages", messages);
+    w.Field("bytes", bytes);
+    w.Field("hops", 0);
+    w.Key("per_rank").BeginArray();
+    for (const RankReport& rr : r.perRank) {
+        w.BeginObject();
+        w.Field("rank", rr.rank);
+        w.Field("role", rr.role);
+        w.Field("rays", rr.rays);
+        w.Field("requests_served", rr.requestsServed);
+        w.Field("messages_sent", rr.messagesSent);
+        w.Field("bytes_sent", rr.bytesSent);
+        w.Field("busy_s", rr.busySeconds);
+        w.EndObject();
+    }
+    w.EndArray();
+    w.Key("links").BeginArray().EndArray();
+    w.EndObject();
+    w.EndObject();
+    return w.Str();
+}
+
+std::string SummaryText(const RunReport& r) {
+    const TraceCounters total = r.stats.Total();
+    std::ostringstream out;
+    char line[256];
+    std::snprintf(line, sizeof line, "%s: %s, %d rank(s), %dx%d, %llu primitives\n",
+                  r.scene.c_str(), r.accel.c_str(), r.ranks, r.width, r.height,
+                  (unsigned long long)r.nPrimitiveIds);
+    out << line;
+    std::snprintf(line, sizeof line,
+                  "  rays: %llu primary (%llu hit), %llu shadow (%llu blocked), %llu secondary\n",
+                  (unsigned long long)r.stats.eye.rays, (unsigned long long)r.stats.primaryHit,
+                  (unsigned long long)r.stats.shadow.rays,
+                  (unsigned long long)r.stats.shadowBlocked,
+                  (unsigned long long)r.stats.secondary.rays);
+    out << line;
+    std::snprintf(line, sizeof line,
+                  "  tests: %llu attempted, %llu avoided, %.2f objects/ray, %.2f steps/ray\n",
+                  (unsigned long long)total.attempted, (unsigned long long)total.avoided,
+                  Ratio(double(total.attempted), double(total.rays)),
+                  Ratio(double(total.steps), double(total.rays)));
+    out << line;
+    std::snprintf(line, sizeof line,
+                  "  time: load %.3fs, preprocess %.3fs, trace %.3fs (%.2f Mrays/s), total %.3fs\n",
+                  r.loadSeconds, r.preprocessSeconds, r.traceSeconds,
+                  Ratio(double(total.rays), r.traceSeconds) * 1e-6, r.totalSeconds);
+    out << line;
+    return out.str();
+}
+
+}  // namespace setmpi

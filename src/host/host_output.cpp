@@ -1,0 +1,117 @@
+#include "host_output.h"
+
+#include <filesystem>
+
+#include "exr_io.h"
+#include "hits_io.h"
+#include "image.h"
+#include "json_writer.h"
+#include "png_io.h"
+
+namespace setmpi {
+
+std::string DefaultExrPath(const std::string& scenePath) {
+    return std::filesystem::path(scenePath).stem().string() + ".exr";
+}
+
+std::string DefaultPreviewPath(const std::string& exrPath) {
+    std::filesystem::path p(exrPath);
+    p.replace_extension(".png");
+    return p.string();
+}
+
+namespace {
+
+ExrAttributes HeaderAttributes(const RunReport& report) {
+    ExrAttributes a;
+    std::string cmd;
+    for (const auto& s : report.argv) cmd += (cmd.empty() ? "" : " ") + s;
+    a.emplace_back("set_mpi.scene", report.scene);
+    a.emplace_back("set_mpi.command_line", cmd);
+    a.emplace_back("set_mpi.accel", report.accel);
+    a.emplace_back("set_mpi.version", std::string(SET_VERSION) + " (" + SET_GIT_COMMIT + ")");
+    a.emplace_back("set_mpi.rays.primary", std::to_string(report.stats.eye.rays));
+    a.emplace_back("set_mpi.rays.shadow", std::to_string(report.stats.shadow.rays));
+    a.emplace_back("set_mpi.rays.secondary", std::to_string(report.stats.secondary.rays));
+    a.emplace_back("set_mpi.rays.total", std::to_string(report.stats.Total().rays));
+    return a;
+}
+
+}  // namespace
+
+void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
+              const RunReport& report, std::vector<std::string>& written);
+
+std::vector<std::string> WriteRunOutputs(const Options& options, const FrameSpec& frame,
+                                         const FrameBuffers& buffers, const RunReport& report) {
+    std::vector<std::string> written;
+    try {
+        WriteAll(options, frame, buffers, report, written);
+    } catch (...) {
+        // A run that fails half-way leaves none of its outputs behind (interface.md).
+        for (const std::string& p : written) std::filesystem::remove(p);
+        throw;
+    }
+    return written;
+}
+
+void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
+              const RunReport& report, std::vector<std::string>& written) {
+    const std::string exrPath =
+        options.outputExr.empty() ? DefaultExrPath(options.scenePath) : options.outputExr;
+    const std::string pngPath =
+        options.previewPng.empty() ? DefaultPreviewPath(exrPath) : options.previewPng;
+    const ExrPixelType type = options.halfFloat ? ExrPixelType::Half : ExrPixelType::Float;
+
+    if (options.mode == Mode::kPrimary) {
+        // Depth and the cosine between ray and normal, on the ray grid.
+        const int w = buffers.gridWidth, h = buffers.gridHeight;
+        ImageF img(w, h, {"R", "G", "B", "Z"});
+        std::vector<uint8_t> grey(size_t(w) * size_t(h));
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                const size_t k = size_t(y) * size_t(w) + size_t(x);
+                const float c = buffers.cosine[k];
+                img.Set(x, y, 0, c);
+                img.Set(x, y, 1, c);
+                img.Set(x, y, 2, c);
+                img.Set(x, y, 3, buffers.t[k]);
+                grey[k] = buffers.ids[k] < 0 ? 0 : uint8_t(24 + 231.0f * c + 0.5f);
+            }
+        }
+        std::vector<ExrPixelType> types = {type, type, type, ExrPixelType::Float};
+        WriteExr(exrPath, img, types, HeaderAttributes(report));
+        written.push_back(exrPath);
+        WritePngGrey(pngPath, w, h, grey);
+        written.push_back(pngPath);
+    } else {
+        const std::vector<Vec3> pixels = ResolvePixels(frame, buffers.color);
+        ImageF img(frame.width, frame.height, {"R", "G", "B"});
+        for (int y = 0; y < frame.height; ++y) {
+            for (int x = 0; x < frame.width; ++x) {
+                const Vec3& c = pixels[size_t(y) * size_t(frame.width) + size_t(x)];
+                img.Set(x, y, 0, c.x);
+                img.Set(x, y, 1, c.y);
+                img.Set(x, y, 2, c.z);
+            }
+        }
+        WriteExr(exrPath, img, type, HeaderAttributes(report));
+        written.push_back(exrPath);
+        WritePngRgb(pngPath, frame.width, frame.height, ToneMapSrgb8(img));
+        written.push_back(pngPath);
+    }
+
+    if (!options.hitsPath.empty()) {
+        HitMap hits(buffers.gridWidth, buffers.gridHeight);
+        hits.ids = buffers.ids;
+        hits.t = buffers.t;
+        WriteHits(options.hitsPath, hits);
+        written.push_back(options.hitsPath);
+    }
+    if (!options.statsPath.empty()) {
+        WriteJsonFile(options.statsPath, StatsJson(report));
+        written.push_back(options.statsPath);
+    }
+}
+
+}  // namespace setmpi

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: link the core only, run without mpirun.
+file(GLOB SET_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
+add_executable(unit_tests ${SET_UNIT_TEST_SOURCES})
+target_link_libraries(unit_tests PRIVATE set_common GTest::gtest_main)
+target_compile_definitions(unit_tests PRIVATE
+  SET_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  SET_BINARY_DIR="${CMAKE_BINARY_DIR}")
+gtest_discover_tests(unit_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# End-to-end tests of the program (command line, exit codes, outputs).
+file(GLOB SET_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${SET_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli_${name} COMMAND bash ${script} $<TARGET_FILE:set_mpi> ${CMAKE_SOURCE_DIR}
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(cli_${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()

@@ -1,0 +1,50 @@
+# Shared helpers of the CLI tests: $1 is the set_mpi binary, $2 the source directory.
+set -uo pipefail
+SET_MPI=$1
+SRC=$2
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/set_mpi_cli.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+cd "$WORK"
+failures=0
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+pass() { echo "ok: $*"; }
+
+# expect_exit CODE DESCRIPTION -- command...: runs it, checks the exit code, keeps stderr in err.txt
+expect_exit() {
+    local want=$1 what=$2
+    shift 3
+    "$@" >out.txt 2>err.txt
+    local got=$?
+    if [[ $got -ne $want ]]; then
+        fail "$what: exit $got, expected $want; stderr: $(head -c 400 err.txt)"
+        return 1
+    fi
+    pass "$what (exit $got)"
+    return 0
+}
+
+expect_stderr() {
+    local pattern=$1 what=$2
+    if grep -q -- "$pattern" err.txt; then pass "$what"; else fail "$what: stderr lacks '$pattern': $(head -c 400 err.txt)"; fi
+}
+
+expect_no_files() {
+    local what=$1
+    local left
+    left=$(ls -A | grep -v -E '^(out|err)\.txt$|^input' || true)
+    if [[ -z $left ]]; then pass "$what: no output left"; else fail "$what: files left behind: $left"; fi
+}
+
+finish() {
+    if ((failures)); then echo "$failures failure(s)"; exit 1; fi
+    echo "all passed"
+    exit 0
+}
+
+mpirun_cmd() {
+    if [[ $(id -u) -eq 0 ]]; then
+        export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    fi
+    mpirun --oversubscribe "$@"
+}

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# --mode primary writes the EXR, the PNG preview, the hit map and the statistics; octree and
+# classical give byte-identical hit maps; the statistics hold the keys of interface.md.
+source "$(dirname "$0")/lib.bash"
+for name in tetra_2 gears_1 tree_2 teapot_1; do
+    scene=$SRC/tests/data/$name.nff
+    expect_exit 0 "$name octree" -- "$SET_MPI" "$scene" --mode primary --res 96x64 --accel octree \
+        -o oct.exr --hits oct.bin --stats oct.json -q
+    expect_exit 0 "$name classical" -- "$SET_MPI" "$scene" --mode primary --res 96x64 \
+        --accel classical -o cls.exr --hits cls.bin --stats cls.json -q
+    for f in oct.exr oct.png oct.bin oct.json; do [[ -s $f ]] || fail "$name: $f missing"; done
+    cmp -s oct.bin cls.bin && pass "$name: octree hit map equals brute force" \
+        || fail "$name: octree and classical hit maps differ"
+    # 16-byte header + 8 bytes per ray.
+    size=$(stat -c %s oct.bin)
+    [[ $size -eq $((16 + 8 * 96 * 64)) ]] || fail "$name: hit map size $size"
+    [[ $(head -c 4 oct.bin) == HITS ]] || fail "$name: hit map magic"
+    python3 - oct.json cls.json <<'PY' || fail "$name: statistics JSON"
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+for k in ["scene", "accel", "ranks", "width", "height", "primitives", "rays", "intersections",
+          "objects_per_ray", "hit_ratio_pct", "filter_ratio", "empty_cells_pct", "slices",
+          "cells", "bytes", "time", "mpi", "schema"]:
+    assert k in a, k
+assert a["rays"]["primary"] == 96 * 64, a["rays"]
+assert a["rays"]["primary"] == b["rays"]["primary"]
+assert a["rays"]["primary_hit"] == b["rays"]["primary_hit"]
+assert a["rays"]["total"] == a["rays"]["primary"] + a["rays"]["shadow"] + a["rays"]["secondary"]
+i = a["intersections"]; assert i["total"] == i["attempted"] + i["avoided"]
+n = sum(a["primitives"][k] for k in ["spheres", "triangles", "polygons", "cones"])
+assert b["intersections"]["attempted"] >= a["intersections"]["attempted"]
+assert abs(a["filter_ratio"] * i["attempted"] - n * a["rays"]["total"]) <= 1e-6 * n * a["rays"]["total"]
+PY
+    rm -f oct.* cls.*
+done
+finish

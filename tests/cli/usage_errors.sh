@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Bad command lines and bad scenes: one clear line, exit 2, no output file left behind.
+source "$(dirname "$0")/lib.bash"
+scene=$SRC/tests/data/tetra_1.nff
+
+expect_exit 0 "--help" -- "$SET_MPI" --help && {
+    for opt in --accel --octree-height --octree-bucket --mode --hits --stats --res --spd \
+               --from --at --up --angle --light --max-memory --threads --seed --cells; do
+        grep -q -- "$opt" out.txt || fail "--help does not list $opt"
+    done
+    grep -q "\[octree\]" out.txt || fail "--help does not show the default of --accel"
+}
+expect_exit 0 "--version" -- "$SET_MPI" --version && grep -q "set_mpi" out.txt || fail "--version text"
+
+expect_exit 2 "unknown option" -- "$SET_MPI" "$scene" --frobnicate
+expect_stderr "unknown option --frobnicate" "unknown option named"
+expect_no_files "unknown option"
+
+expect_exit 2 "no scene" -- "$SET_MPI"
+expect_exit 2 "bad accel" -- "$SET_MPI" "$scene" --accel kdtree
+expect_stderr "--accel" "bad accel names the option"
+expect_exit 2 "NaN angle" -- "$SET_MPI" "$scene" --angle nan
+expect_exit 2 "bad resolution" -- "$SET_MPI" "$scene" --res 0x10
+expect_exit 2 "missing value" -- "$SET_MPI" "$scene" --res
+expect_exit 2 "hits without primary" -- "$SET_MPI" "$scene" --hits h.bin
+expect_exit 2 "up parallel to view" -- "$SET_MPI" "$scene" --up 0,0,1 --from 0,0,5 --at 0,0,0
+expect_no_files "bad values"
+
+expect_exit 2 "missing scene file" -- "$SET_MPI" does-not-exist.nff
+expect_stderr "does-not-exist.nff" "missing file named"
+
+printf 'v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 8 8\ns 0 0 0 nan\n' > input_bad.nff
+expect_exit 2 "NaN radius" -- "$SET_MPI" input_bad.nff
+expect_stderr "input_bad.nff:8" "NaN radius names file and line"
+expect_no_files "NaN radius"
+
+printf 'v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 8 8\np 3\n0 0 0\n1 0\n' > input_trunc.nff
+expect_exit 2 "truncated polygon" -- "$SET_MPI" input_trunc.nff
+expect_stderr "input_trunc.nff:" "truncated names the file"
+expect_no_files "truncated polygon"
+
+expect_exit 2 "memory guard" -- "$SET_MPI" "$scene" --max-memory 1M --res 4096x4096
+expect_stderr "max-memory" "memory guard says what to change"
+expect_no_files "memory guard"
+
+finish
