@@ -49,7 +49,7 @@ target_compile_definitions(set_common PUBLIC
   SET_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(set_common
   PUBLIC set_flags glm::glm Threads::Threads
-  PRIVATE OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader)
+  PRIVATE OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader_double)
 
 # The roles and the program. Only these link MPI.
 file(GLOB SET_APP_SOURCES CONFIGURE_DEPENDS
@@ -64,10 +64,14 @@ target_link_libraries(set_mpi PRIVATE set_common MPI::MPI_CXX)
 set_target_properties(set_mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(SET_FUZZ)
+  # -fno-sanitize-recover: UBSan aborts instead of printing and going on, so libFuzzer sees a
+  # crash and keeps the input. Build only this target (set_mpi is not linked with sanitizers).
   add_executable(fuzz_nff ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_nff.cpp)
-  target_compile_options(fuzz_nff PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_compile_options(fuzz_nff PRIVATE -fsanitize=fuzzer,address,undefined
+                         -fno-sanitize-recover=all)
   target_link_options(fuzz_nff PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_compile_options(set_common PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_compile_options(set_common PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=all)
   target_link_libraries(fuzz_nff PRIVATE set_common)
 endif()
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "errors.h"
+
 namespace setmpi {
 namespace {
 
@@ -43,6 +45,17 @@ bool ZeroArea(const DVec3& newell, const std::vector<DVec3>& v) {
 }
 
 Vec3 ToLocal(const DVec3& p, const DVec3& origin) { return Vec3(p - origin); }
+
+// Beyond kMaxSceneCoordinate the float local frame would overflow: name the primitive's line.
+void CheckRange(const SceneDesc& desc, const PrimDesc& pd, const DAabb& b) {
+    const double m = std::max(glm::max(glm::abs(b.first).x, glm::abs(b.second).x),
+                              std::max(std::max(std::abs(b.first.y), std::abs(b.second.y)),
+                                       std::max(std::abs(b.first.z), std::abs(b.second.z))));
+    if (m > kMaxSceneCoordinate) {
+        throw InputError(desc.path, pd.line,
+                         "primitive reaches beyond the traceable range of +-1e30");
+    }
+}
 
 }  // namespace
 
@@ -99,6 +112,7 @@ Scene BuildScene(const SceneDesc& desc, const BuildOptions& options) {
                 break;
             }
         }
+        CheckRange(desc, pd, b);
         if (!degenerate[id]) {
             Extend(all, b.first);
             Extend(all, b.second);

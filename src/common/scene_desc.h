@@ -39,6 +39,9 @@ struct CameraDesc {
     int height = 512;
 };
 
+// Coordinates beyond this cannot be traced: the float local frame would overflow.
+constexpr double kMaxSceneCoordinate = 1e30;
+
 enum class PrimKind : uint8_t { kSphere, kTriangle, kPolygon, kCone };
 
 struct SphereDesc {
