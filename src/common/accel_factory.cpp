@@ -3,9 +3,20 @@
 #include "classical.h"
 #include "errors.h"
 #include "octree.h"
+#include "set_tracer.h"
 
 namespace setmpi {
 namespace {
+
+SetOptions ToSetOptions(const Options& o) {
+    SetOptions so;
+    so.sizing = o.cellSizing;
+    if (o.cellsX > 0) {
+        so.cellsU = o.cellsX;
+        so.cellsV = o.cellsY;
+    }
+    return so;
+}
 
 OctreeOptions ToOctreeOptions(const Options& o) {
     OctreeOptions oo;
@@ -32,8 +43,18 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& 
             info.emplace_back("octree_references", std::to_string(st.refs));
             return octree;
         }
-        case AccelKind::kSet:
-            throw UsageError("--accel set is not built yet; use --accel octree or classical");
+        case AccelKind::kSet: {
+            auto set = std::make_unique<SetTracer>(scene, ToSetOptions(options));
+            const SetStats& st = set->Structure().Stats();
+            info.emplace_back("set_slices_x", std::to_string(st.slices[0]));
+            info.emplace_back("set_slices_y", std::to_string(st.slices[1]));
+            info.emplace_back("set_slices_z", std::to_string(st.slices[2]));
+            info.emplace_back("set_duplicates_removed", std::to_string(st.duplicatesRemoved));
+            info.emplace_back("set_cells", std::to_string(st.cells));
+            info.emplace_back("set_empty_cells", std::to_string(st.emptyCells));
+            info.emplace_back("set_references", std::to_string(st.references));
+            return set;
+        }
     }
     return nullptr;
 }
@@ -42,7 +63,7 @@ size_t EstimateAcceleratorBytes(const Scene& scene, const Options& options) {
     switch (options.accel) {
         case AccelKind::kClassical: return scene.NumPrims() * sizeof(uint32_t);
         case AccelKind::kOctree: return EstimateOctreeBytes(scene, ToOctreeOptions(options));
-        case AccelKind::kSet: return 0;
+        case AccelKind::kSet: return EstimateSetBytes(scene, ToSetOptions(options));
     }
     return 0;
 }

@@ -118,13 +118,21 @@ const std::vector<OptionSpec>& Specs() {
              else if (v == "classical") o.accel = AccelKind::kClassical;
              else Bad(n, v, "set, octree or classical");
          }},
-        {"--cells", "N|NxM", "chosen per slice", "SET cells per slice",
+        {"--cells", "N|NxM", "8x8", "SET cells per slice with --cell-size count",
          [](Options& o, auto& n, auto& v) {
              if (v.find('x') != std::string::npos) {
                  ParseWxH(n, v, o.cellsX, o.cellsY);
              } else {
                  o.cellsX = o.cellsY = int(ParseInt(n, v, 1, 1 << 16));
              }
+         }},
+        {"--cell-size", "count|fixed|varying", "varying",
+         "SET cell sizing: N x M per slice (--cells), one size for all, or per slice (5.6.1)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "count") o.cellSizing = CellSizing::kCount;
+             else if (v == "fixed") o.cellSizing = CellSizing::kFixed;
+             else if (v == "varying") o.cellSizing = CellSizing::kVarying;
+             else Bad(n, v, "count, fixed or varying");
          }},
         {"--octree-height", "H", "8", "octree: maximum height (0: one leaf)",
          [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},

@@ -9,6 +9,7 @@
 
 #include "geometry.h"
 #include "scene.h"
+#include "set_structure.h"
 
 namespace setmpi {
 
@@ -34,6 +35,7 @@ struct Options {
     Mode mode = Mode::kShade;
     AccelKind accel = AccelKind::kOctree;
     int cellsX = 0, cellsY = 0;  // 0: chosen by the structure
+    CellSizing cellSizing = CellSizing::kVarying;
     uint64_t seed = 1;
     int threads = 1;
     bool quiet = false;

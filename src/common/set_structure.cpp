@@ -1,0 +1,367 @@
+#include "set_structure.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "primitives.h"
+
+namespace setmpi {
+namespace {
+
+inline int AxisU(int axis) { return axis == 2 ? 0 : axis + 1; }
+inline int AxisV(int axis) { return axis == 0 ? 2 : axis - 1; }
+
+// The raw float bounds of a primitive, not inflated, so coordinates shared by primitives (mesh
+// vertices) give the same slice and deduplicate.
+Aabb RawBounds(const Scene& scene, uint32_t id) {
+    const PrimRef& p = scene.prims[id];
+    Aabb b;
+    switch (p.kind) {
+        case PrimKind::kSphere: {
+            const Sphere& s = scene.spheres[p.index];
+            b.Extend(s.center - Vec3(s.radius));
+            b.Extend(s.center + Vec3(s.radius));
+            break;
+        }
+        case PrimKind::kTriangle: {
+            const Triangle& t = scene.triangles[p.index];
+            b.Extend(t.v0);
+            b.Extend(t.v1);
+            b.Extend(t.v2);
+            break;
+        }
+        case PrimKind::kPolygon: {
+            const Polygon& poly = scene.polygons[p.index];
+            for (uint32_t i = 0; i < poly.nVertices; ++i) {
+                b.Extend(scene.polygonVertices[poly.firstVertex + i]);
+            }
+            break;
+        }
+        case PrimKind::kCone:
+            b = scene.primBounds[id];
+            break;
+    }
+    return b;
+}
+
+// The smallest non-zero gap between sorted values (5.6.1.2 step 4); 0 when there is none.
+float MinSpacing(std::vector<float>& values) {
+    std::sort(values.begin(), values.end());
+    float best = 0.0f;
+    for (size_t i = 1; i < values.size(); ++i) {
+        const float d = values[i] - values[i - 1];
+        if (d > 0.0f && (best == 0.0f || d < best)) best = d;
+    }
+    return best;
+}
+
+// Cells along one axis of extent `extent` for a wished cell size, within [1, maxCells].
+uint32_t CellsFor(float extent, float wishedSize, int maxCells) {
+    if (!(extent > 0.0f) || !(wishedSize > 0.0f)) return 1;
+    const double n = std::ceil(double(extent) / double(wishedSize));
+    return uint32_t(std::clamp(n, 1.0, double(maxCells)));
+}
+
+CellGrid MakeGrid(float u0, float u1, float v0, float v1, uint32_t nu, uint32_t nv) {
+    CellGrid g;
+    g.u0 = u0;
+    g.v0 = v0;
+    g.nu = nu;
+    g.nv = nv;
+    const float eu = std::max(u1 - u0, 0.0f), ev = std::max(v1 - v0, 0.0f);
+    g.du = eu > 0.0f ? eu / float(nu) : 1.0f;
+    g.dv = ev > 0.0f ? ev / float(nv) : 1.0f;
+    g.invDu = 1.0f / g.du;
+    g.invDv = 1.0f / g.dv;
+    return g;
+}
+
+}  // namespace
+
+void CellGrid::RangeU(float lo, float hi, uint32_t& i0, uint32_t& i1) const {
+    const float a = std::floor((lo - u0) * invDu), b = std::floor((hi - u0) * invDu);
+    i0 = uint32_t(std::clamp(a, 0.0f, float(nu - 1)));
+    i1 = uint32_t(std::clamp(b, 0.0f, float(nu - 1)));
+}
+
+void CellGrid::RangeV(float lo, float hi, uint32_t& j0, uint32_t& j1) const {
+    const float a = std::floor((lo - v0) * invDv), b = std::floor((hi - v0) * invDv);
+    j0 = uint32_t(std::clamp(a, 0.0f, float(nv - 1)));
+    j1 = uint32_t(std::clamp(b, 0.0f, float(nv - 1)));
+}
+
+void SliceIndex::Build(const std::vector<float>& positions, float lo, float hi,
+                       size_t maxBuckets) {
+    const size_t n = std::max<size_t>(1, std::min(maxBuckets, 2 * positions.size() + 1));
+    lo_ = lo;
+    const float width = (hi > lo) ? (hi - lo) / float(n) : 1.0f;
+    invWidth_ = 1.0f / width;
+    first_.assign(n, 0);
+    size_t k = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const float start = lo + float(i) * width;
+        while (k < positions.size() && positions[k] < start) ++k;
+        first_[i] = uint32_t(k);
+    }
+}
+
+uint32_t SliceIndex::FirstAtOrAbove(const std::vector<float>& positions, float x,
+                                    uint64_t& steps) const {
+    const float f = std::floor((x - lo_) * invWidth_);
+    const size_t b = size_t(std::clamp(f, 0.0f, float(first_.size() - 1)));
+    uint32_t k = first_[b];
+    const uint32_t n = uint32_t(positions.size());
+    // Method 1: step until positions[k-1] < x <= positions[k]. The bucket's entry is exact
+    // for its start; rounding in the bucket computation is absorbed by stepping both ways.
+    while (k < n && positions[k] < x) {
+        ++k;
+        ++steps;
+    }
+    while (k > 0 && positions[k - 1] >= x) {
+        --k;
+        ++steps;
+    }
+    return k;
+}
+
+SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
+    : scene_(scene), options_(options) {
+    const auto t0 = std::chrono::steady_clock::now();
+    box_ = scene.bounds;
+    if (box_.Empty()) box_ = Aabb{Vec3(-1.0f), Vec3(1.0f)};
+    const Vec3 e = box_.Extent();
+    scale_ = std::max(std::max(e.x, e.y), std::max(e.z, 1e-30f));
+    // The structure's box holds every inflated face.
+    for (int a = 0; a < 3; ++a) {
+        box_.lo[a] = InflateLo(box_.lo[a]);
+        box_.hi[a] = InflateHi(box_.hi[a]);
+    }
+
+    std::vector<uint32_t> ids;
+    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
+        if (!(scene.prims[id].flags & kDegenerate)) ids.push_back(id);
+    }
+    if (options_.sizing == CellSizing::kFixed) {
+        // 5.6.1.2: the minimum spacing of all extent coordinates, per axis.
+        for (int a = 0; a < 3; ++a) {
+            std::vector<float> coords;
+            coords.reserve(ids.size() * 2);
+            for (uint32_t id : ids) {
+                const Aabb b = RawBounds(scene, id);
+                coords.push_back(b.lo[a]);
+                coords.push_back(b.hi[a]);
+            }
+            minSpacing_[a] = MinSpacing(coords);
+        }
+    }
+    Insert(ids);
+    stats_.buildSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Aabb SetStructure::ExtentOf(uint32_t id) const {
+    const Aabb raw = RawBounds(scene_, id);
+    Aabb f;
+    for (int a = 0; a < 3; ++a) {
+        f.lo[a] = InflateLo(raw.lo[a]);
+        f.hi[a] = InflateHi(raw.hi[a]);
+    }
+    return f;
+}
+
+void SetStructure::AddPrimitiveEntries(uint32_t id,
+                                       std::vector<std::pair<float, SliceEntry>> perAxis[3]) {
+    const Aabb f = ExtentOf(id);
+    // Cubical extent (5.4.2): the six faces of the box, each on the slice at its coordinate.
+    for (int a = 0; a < 3; ++a) {
+        const int u = AxisU(a), v = AxisV(a);
+        SliceEntry e;
+        e.primId = id;
+        e.u0 = f.lo[u];
+        e.u1 = f.hi[u];
+        e.v0 = f.lo[v];
+        e.v1 = f.hi[v];
+        perAxis[a].emplace_back(f.lo[a], e);
+        if (f.hi[a] != f.lo[a]) perAxis[a].emplace_back(f.hi[a], e);
+    }
+}
+
+void SetStructure::Insert(const std::vector<uint32_t>& primIds) {
+    std::vector<std::pair<float, SliceEntry>> perAxis[3];
+    for (uint32_t id : primIds) AddPrimitiveEntries(id, perAxis);
+
+    for (int a = 0; a < 3; ++a) {
+        auto& adds = perAxis[a];
+        std::sort(adds.begin(), adds.end(), [](const auto& x, const auto& y) {
+            return x.first < y.first || (x.first == y.first && x.second.primId < y.second.primId);
+        });
+        // Merge the new positions into the sorted, deduplicated slice list.
+        std::vector<float> merged;
+        std::vector<Slice> slices;
+        merged.reserve(positions_[a].size() + adds.size());
+        slices.reserve(positions_[a].size() + adds.size());
+        std::vector<uint8_t> touched;
+        size_t i = 0, j = 0;
+        while (i < positions_[a].size() || j < adds.size()) {
+            float pos;
+            if (j >= adds.size() || (i < positions_[a].size() && positions_[a][i] <= adds[j].first)) {
+                pos = positions_[a][i];
+            } else {
+                pos = adds[j].first;
+            }
+            bool isTouched = false;
+            if (i < positions_[a].size() && positions_[a][i] == pos) {
+                slices.push_back(std::move(slices_[a][i]));
+                ++i;
+            } else {
+                Slice s;
+                s.axis = uint8_t(a);
+                s.position = pos;
+                slices.push_back(std::move(s));
+                isTouched = true;
+            }
+            Slice& s = slices.back();
+            while (j < adds.size() && adds[j].first == pos) {
+                s.entries.push_back(adds[j].second);
+                isTouched = true;
+                ++j;
+            }
+            merged.push_back(pos);
+            touched.push_back(isTouched ? 1 : 0);
+        }
+        // Duplicates removed: faces that landed on a slice another face already defined.
+        const size_t created = merged.size() - positions_[a].size();
+        stats_.duplicatesRemoved += adds.size() - created;
+        positions_[a] = std::move(merged);
+        slices_[a] = std::move(slices);
+        for (size_t k = 0; k < slices_[a].size(); ++k) {
+            if (touched[k]) BuildSliceCells(slices_[a][k]);
+        }
+    }
+    RebuildIndex();
+    UpdateStats();
+}
+
+void SetStructure::BuildSliceCells(Slice& s) const {
+    const int a = s.axis, u = AxisU(a), v = AxisV(a);
+    std::sort(s.entries.begin(), s.entries.end(),
+              [](const SliceEntry& x, const SliceEntry& y) { return x.primId < y.primId; });
+    switch (options_.sizing) {
+        case CellSizing::kCount:
+            s.grid = MakeGrid(box_.lo[u], box_.hi[u], box_.lo[v], box_.hi[v],
+                              uint32_t(std::max(1, options_.cellsU)),
+                              uint32_t(std::max(1, options_.cellsV)));
+            break;
+        case CellSizing::kFixed: {
+            const float eu = box_.hi[u] - box_.lo[u], ev = box_.hi[v] - box_.lo[v];
+            s.grid = MakeGrid(box_.lo[u], box_.hi[u], box_.lo[v], box_.hi[v],
+                              CellsFor(eu, minSpacing_[u], options_.maxCellsPerAxis),
+                              CellsFor(ev, minSpacing_[v], options_.maxCellsPerAxis));
+            break;
+        }
+        case CellSizing::kVarying: {
+            // 5.6.1.3: over the objects on this slice only, and over the rectangle they cover.
+            float u0 = kInf, u1 = -kInf, v0 = kInf, v1 = -kInf;
+            std::vector<float> us, vs;
+            for (const SliceEntry& e : s.entries) {
+                u0 = std::min(u0, e.u0);
+                u1 = std::max(u1, e.u1);
+                v0 = std::min(v0, e.v0);
+                v1 = std::max(v1, e.v1);
+                us.push_back(e.u0);
+                us.push_back(e.u1);
+                vs.push_back(e.v0);
+                vs.push_back(e.v1);
+            }
+            if (s.entries.empty()) {
+                u0 = u1 = box_.lo[u];
+                v0 = v1 = box_.lo[v];
+            }
+            s.grid = MakeGrid(u0, u1, v0, v1,
+                              CellsFor(u1 - u0, MinSpacing(us), options_.maxCellsPerAxis),
+                              CellsFor(v1 - v0, MinSpacing(vs), options_.maxCellsPerAxis));
+            break;
+        }
+    }
+    // Counting pass, then fill: the object lists of all cells in one array.
+    const size_t nCells = s.grid.NumCells();
+    s.cellStart.assign(nCells + 1, 0);
+    for (const SliceEntry& e : s.entries) {
+        uint32_t i0, i1, j0, j1;
+        s.grid.RangeU(e.u0, e.u1, i0, i1);
+        s.grid.RangeV(e.v0, e.v1, j0, j1);
+        for (uint32_t j = j0; j <= j1; ++j) {
+            for (uint32_t i = i0; i <= i1; ++i) ++s.cellStart[size_t(j) * s.grid.nu + i + 1];
+        }
+    }
+    for (size_t c = 0; c < nCells; ++c) s.cellStart[c + 1] += s.cellStart[c];
+    s.ids.assign(s.cellStart[nCells], 0);
+    s.marks.assign(s.cellStart[nCells], 0);
+    std::vector<uint32_t> fill(s.cellStart.begin(), s.cellStart.end() - 1);
+    for (const SliceEntry& e : s.entries) {
+        uint32_t i0, i1, j0, j1;
+        s.grid.RangeU(e.u0, e.u1, i0, i1);
+        s.grid.RangeV(e.v0, e.v1, j0, j1);
+        for (uint32_t j = j0; j <= j1; ++j) {
+            for (uint32_t i = i0; i <= i1; ++i) {
+                const uint32_t at = fill[size_t(j) * s.grid.nu + i]++;
+                s.ids[at] = e.primId;
+                s.marks[at] = e.marks;
+            }
+        }
+    }
+}
+
+void SetStructure::RebuildIndex() {
+    for (int a = 0; a < 3; ++a) {
+        index_[a].Build(positions_[a], box_.lo[a], box_.hi[a], size_t(1) << 20);
+    }
+}
+
+void SetStructure::UpdateStats() {
+    stats_.cells = stats_.emptyCells = stats_.entries = stats_.references = 0;
+    for (int a = 0; a < 3; ++a) {
+        stats_.slices[a] = slices_[a].size();
+        for (const Slice& s : slices_[a]) {
+            stats_.cells += s.grid.NumCells();
+            for (size_t c = 0; c < s.grid.NumCells(); ++c) {
+                stats_.emptyCells += s.cellStart[c] == s.cellStart[c + 1];
+            }
+            stats_.entries += s.entries.size();
+            stats_.references += s.ids.size();
+        }
+    }
+    stats_.bytes = Bytes();
+}
+
+size_t SetStructure::GlobalIndex(int axis, uint32_t k) const {
+    size_t g = k;
+    for (int a = 0; a < axis; ++a) g += positions_[a].size();
+    return g;
+}
+
+size_t SetStructure::Bytes() const {
+    size_t b = 0;
+    for (int a = 0; a < 3; ++a) {
+        b += positions_[a].size() * sizeof(float) + index_[a].Bytes();
+        for (const Slice& s : slices_[a]) b += s.Bytes();
+    }
+    return b;
+}
+
+size_t EstimateSetBytes(const Scene& scene, const SetOptions& options) {
+    // Six faces per object, each at most one slice; a face covers at most all cells of its
+    // slice's grid, bounded by the cells per slice.
+    const size_t n = scene.NumPrims();
+    const size_t cellsPerSlice =
+        options.sizing == CellSizing::kCount
+            ? size_t(std::max(1, options.cellsU)) * size_t(std::max(1, options.cellsV))
+            : size_t(options.maxCellsPerAxis) * size_t(options.maxCellsPerAxis);
+    const size_t faces = 6 * n;
+    const size_t perSlice = sizeof(Slice) + (cellsPerSlice + 1) * sizeof(uint32_t);
+    const size_t perFace = sizeof(SliceEntry) + 5 * std::min<size_t>(cellsPerSlice, 64);
+    return faces * (perSlice + perFace) + 3 * (size_t(1) << 20) * sizeof(uint32_t);
+}
+
+}  // namespace setmpi

@@ -1,0 +1,151 @@
+// The Slicing Extent Technique (dissertation chapter 5): planes perpendicular to x, y and z at
+// the objects' extents ("slices"), each cut into 2-D cells whose object lists name the objects
+// whose extent has a face on that slice. Storage is kept per slice, so slices can be rebuilt
+// one by one (incremental insertion, 5.9.1) and later spread over auxiliary units.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "geometry.h"
+#include "scene.h"
+
+namespace setmpi {
+
+// How the cells of a slice are sized (5.6.1).
+enum class CellSizing {
+    kCount,    // 5.6.1.1: a fixed N x M cells over the whole slice (the prototype)
+    kFixed,    // 5.6.1.2: one cell size for all slices, from the minimum coordinate spacing
+    kVarying,  // 5.6.1.3: a cell size per slice, from the objects on that slice
+};
+
+struct SetOptions {
+    CellSizing sizing = CellSizing::kVarying;
+    int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
+    int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
+};
+
+// One planar cell grid over a rectangle of a slice, in the slice's (u, v) axes, where
+// u = (axis + 1) % 3 and v = (axis + 2) % 3.
+struct CellGrid {
+    float u0 = 0, v0 = 0;        // lower corner
+    float du = 1, dv = 1;        // cell size
+    float invDu = 1, invDv = 1;  // 1 / cell size
+    uint32_t nu = 1, nv = 1;
+    size_t NumCells() const { return size_t(nu) * size_t(nv); }
+    // The clamped index range of cells overlapping [lo, hi] along u (or v).
+    void RangeU(float lo, float hi, uint32_t& i0, uint32_t& i1) const;
+    void RangeV(float lo, float hi, uint32_t& j0, uint32_t& j1) const;
+};
+
+// An object on a slice: the face of its extent lying on the slice (or the section of a
+// sphere's cube through its centre, for central slices).
+struct SliceEntry {
+    uint32_t primId = 0;
+    float u0 = 0, u1 = 0, v0 = 0, v1 = 0;  // the face rectangle
+    uint8_t marks = 0;
+};
+
+// One slice with its cells; the object lists are stored contiguously (CSR).
+struct Slice {
+    uint8_t axis = 0;
+    float position = 0;
+    CellGrid grid;
+    std::vector<SliceEntry> entries;  // what was marked here, kept for rebuilding
+    std::vector<uint32_t> cellStart;  // NumCells() + 1 offsets into ids
+    std::vector<uint32_t> ids;        // object ids, cell by cell, ascending within a cell
+    std::vector<uint8_t> marks;       // beside ids
+
+    size_t Bytes() const {
+        return sizeof(Slice) + entries.size() * sizeof(SliceEntry) +
+               cellStart.size() * sizeof(uint32_t) + ids.size() * sizeof(uint32_t) +
+               marks.size();
+    }
+};
+
+// Constant-time lookup of the slice at or after a coordinate (5.5.1), kept to a bounded size:
+// buckets of equal width over the axis, each naming the first slice at or after its start, and
+// Method 1's stepping inside a bucket that holds several slices.
+class SliceIndex {
+public:
+    void Build(const std::vector<float>& positions, float lo, float hi, size_t maxBuckets);
+    // The first slice index k with positions[k] >= x (positions.size() if none).
+    uint32_t FirstAtOrAbove(const std::vector<float>& positions, float x, uint64_t& steps) const;
+    size_t Bytes() const { return first_.size() * sizeof(uint32_t); }
+    size_t NumBuckets() const { return first_.size(); }
+
+private:
+    float lo_ = 0, invWidth_ = 1;
+    std::vector<uint32_t> first_;
+};
+
+struct SetStats {
+    size_t slices[3] = {0, 0, 0};
+    size_t duplicatesRemoved = 0;
+    size_t cells = 0;
+    size_t emptyCells = 0;
+    size_t entries = 0;
+    size_t references = 0;  // ids over all cells
+    size_t bytes = 0;
+    double buildSeconds = 0.0;
+};
+
+// The whole structure: all slices of the three axes, in one sequence x then y then z.
+class SetStructure {
+public:
+    SetStructure(const Scene& scene, const SetOptions& options);
+
+    const Scene& GetScene() const { return scene_; }
+    const SetOptions& Options() const { return options_; }
+    const Aabb& Box() const { return box_; }
+
+    // Slices of an axis, sorted by position; `Slice(a, k)` is the k-th.
+    size_t NumSlices(int axis) const { return positions_[axis].size(); }
+    const std::vector<float>& Positions(int axis) const { return positions_[axis]; }
+    const Slice& GetSlice(int axis, uint32_t k) const { return slices_[axis][k]; }
+    // Index in the one sequence x, then y, then z (the order slices are dealt to AUs).
+    size_t GlobalIndex(int axis, uint32_t k) const;
+    size_t NumSlicesTotal() const { return NumSlices(0) + NumSlices(1) + NumSlices(2); }
+    const SliceIndex& Index(int axis) const { return index_[axis]; }
+
+    // Adds primitives (ids already in the scene) to the built structure, rebuilding only the
+    // slices they touch (5.9.1). New slice positions are inserted in order.
+    void Insert(const std::vector<uint32_t>& primIds);
+
+    // An object's extent as the slices see it: its bounds with every face moved outward.
+    Aabb ExtentOf(uint32_t primId) const;
+    float Scale() const { return scale_; }
+
+    const SetStats& Stats() const { return stats_; }
+    size_t Bytes() const;
+
+    // The relative tolerance of the slice planes: a face is moved outward by this fraction
+    // of (|coordinate| + the scene's size), so float hit points never fall outside it.
+    static constexpr float kFaceRel = 2e-6f;
+
+private:
+    void AddPrimitiveEntries(uint32_t id, std::vector<std::pair<float, SliceEntry>> perAxis[3]);
+    void BuildSliceCells(Slice& slice) const;
+    void RebuildIndex();
+    void UpdateStats();
+    float InflateLo(float x) const { return x - kFaceRel * (std::abs(x) + scale_); }
+    float InflateHi(float x) const { return x + kFaceRel * (std::abs(x) + scale_); }
+
+    const Scene& scene_;
+    SetOptions options_;
+    Aabb box_;
+    float scale_ = 1.0f;
+    float minSpacing_[3] = {0, 0, 0};  // kFixed: the minimum spacing of coordinates per axis
+    std::vector<float> positions_[3];
+    std::vector<Slice> slices_[3];
+    SliceIndex index_[3];
+    SetStats stats_;
+};
+
+// An estimate of SetStructure's bytes before building it (the memory guard).
+size_t EstimateSetBytes(const Scene& scene, const SetOptions& options);
+
+}  // namespace setmpi

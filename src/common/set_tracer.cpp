@@ -1,0 +1,255 @@
+#include "set_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "primitives.h"
+
+namespace setmpi {
+namespace {
+
+inline int AxisU(int axis) { return axis == 2 ? 0 : axis + 1; }
+inline int AxisV(int axis) { return axis == 0 ? 2 : axis - 1; }
+
+// Relative size of the tolerance around a point computed as origin + t * dir: its rounding
+// error is a few ulps of |origin| + t, and the tolerance must exceed the error of both the
+// crossing point and a primitive's hit point.
+constexpr float kPointRel = 1e-6f;
+
+inline float MaxAbs(const Vec3& v) {
+    return std::max(std::max(std::abs(v.x), std::abs(v.y)), std::abs(v.z));
+}
+
+}  // namespace
+
+ExtentLocator::ExtentLocator(const Scene& scene, const std::vector<Aabb>& extents,
+                             const Aabb& box)
+    : extents_(extents), box_(box) {
+    // About one bin per object, shaped like the box.
+    size_t nObjects = 0;
+    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
+        nObjects += !(scene.prims[id].flags & kDegenerate);
+    }
+    const Vec3 e = glm::max(box.Extent(), Vec3(1e-30f));
+    const double cellVolume = double(e.x) * e.y * e.z / double(std::max<size_t>(nObjects, 1));
+    const double side = std::cbrt(cellVolume);
+    for (int a = 0; a < 3; ++a) {
+        n_[a] = uint32_t(std::clamp(std::ceil(double(e[a]) / side), 1.0, 256.0));
+        inv_[a] = float(n_[a]) / e[a];
+    }
+    const size_t nBins = size_t(n_[0]) * n_[1] * n_[2];
+    binStart_.assign(nBins + 1, 0);
+    auto binRange = [&](const Aabb& b, uint32_t lo[3], uint32_t hi[3]) {
+        for (int a = 0; a < 3; ++a) {
+            const float f0 = std::floor((b.lo[a] - box_.lo[a]) * inv_[a]);
+            const float f1 = std::floor((b.hi[a] - box_.lo[a]) * inv_[a]);
+            lo[a] = uint32_t(std::clamp(f0, 0.0f, float(n_[a] - 1)));
+            hi[a] = uint32_t(std::clamp(f1, 0.0f, float(n_[a] - 1)));
+        }
+    };
+    for (int pass = 0; pass < 2; ++pass) {
+        std::vector<uint32_t> fill;
+        if (pass == 1) {
+            for (size_t i = 0; i < nBins; ++i) binStart_[i + 1] += binStart_[i];
+            ids_.assign(binStart_[nBins], 0);
+            fill.assign(binStart_.begin(), binStart_.end() - 1);
+        }
+        for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
+            if (scene.prims[id].flags & kDegenerate) continue;
+            uint32_t lo[3], hi[3];
+            binRange(extents_[id], lo, hi);
+            for (uint32_t z = lo[2]; z <= hi[2]; ++z) {
+                for (uint32_t y = lo[1]; y <= hi[1]; ++y) {
+                    for (uint32_t x = lo[0]; x <= hi[0]; ++x) {
+                        const size_t bin = (size_t(z) * n_[1] + y) * n_[0] + x;
+                        if (pass == 0) {
+                            ++binStart_[bin + 1];
+                        } else {
+                            ids_[fill[bin]++] = id;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+template <typename F>
+void ExtentLocator::ForEachContaining(const Vec3& p, float tol, F&& f) const {
+    // Bins overlapping the tolerance box around p; an object in several of them is reported
+    // once by the caller's mailbox.
+    uint32_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        if (p[a] + tol < box_.lo[a] || p[a] - tol > box_.hi[a]) return;
+        const float f0 = std::floor((p[a] - tol - box_.lo[a]) * inv_[a]);
+        const float f1 = std::floor((p[a] + tol - box_.lo[a]) * inv_[a]);
+        lo[a] = uint32_t(std::clamp(f0, 0.0f, float(n_[a] - 1)));
+        hi[a] = uint32_t(std::clamp(f1, 0.0f, float(n_[a] - 1)));
+    }
+    for (uint32_t z = lo[2]; z <= hi[2]; ++z) {
+        for (uint32_t y = lo[1]; y <= hi[1]; ++y) {
+            for (uint32_t x = lo[0]; x <= hi[0]; ++x) {
+                const size_t bin = (size_t(z) * n_[1] + y) * n_[0] + x;
+                for (uint32_t k = binStart_[bin]; k < binStart_[bin + 1]; ++k) {
+                    const uint32_t id = ids_[k];
+                    const Aabb& b = extents_[id];
+                    if (p.x >= b.lo.x - tol && p.x <= b.hi.x + tol && p.y >= b.lo.y - tol &&
+                        p.y <= b.hi.y + tol && p.z >= b.lo.z - tol && p.z <= b.hi.z + tol) {
+                        f(id);
+                    }
+                }
+            }
+        }
+    }
+}
+
+SetTracer::SetTracer(const Scene& scene, const SetOptions& options)
+    : scene_(scene), set_(scene, options) {
+    extents_.resize(scene.NumPrims());
+    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
+        if (!(scene.prims[id].flags & kDegenerate)) extents_[id] = set_.ExtentOf(id);
+    }
+    locator_ = std::make_unique<ExtentLocator>(scene, extents_, set_.Box());
+}
+
+size_t SetTracer::Bytes() const {
+    return set_.Bytes() + locator_->Bytes() + extents_.size() * sizeof(Aabb);
+}
+
+// Correctness (exactness against brute force). Let object O be hit at t_h in the ray's
+// interval, and let s be the point where the walk starts (the later of the interval's start
+// and the entry into the structure's box). The extent X of O is O's bounds with every face
+// moved outward (kFaceRel), so a float hit point of O lies inside X. Either s lies in X (up to
+// the point tolerance): then O is in the Initial_List, found by the locator and tested first.
+// Or the ray enters X after s and before t_h: it then crosses the plane of one of X's faces at
+// a point of that face, and that face is marked in the cells of the slice on that plane; the
+// walk visits every slice crossing in order of t, looking up the cells within the point
+// tolerance of the crossing point, so O is tested at that crossing. The walk stops only at a
+// crossing beyond best.t (plus the tolerance): every object hit before best.t was entered
+// before it, so nothing nearer is left. Ties at equal t go to the lower id (Closer).
+template <bool kAnyHit>
+void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
+    ++ctx.counters.rays;
+    ctx.NextRay();
+    const Vec3 o = ray.origin, d = ray.dir;
+    const Vec3 inv = 1.0f / d;
+    float tStart, tEnd;
+    if (!IntersectBox(set_.Box(), o, inv, ray.t, tStart, tEnd)) return;
+    const float oMag = MaxAbs(o);
+    auto tolerance = [&](float t) { return kPointRel * (oMag + std::abs(t) + set_.Scale()); };
+
+    auto test = [&](uint32_t id) -> bool {
+        if (ctx.mailbox[id] == ctx.stamp) {
+            ++ctx.counters.avoided;
+            return false;
+        }
+        ctx.mailbox[id] = ctx.stamp;
+        ++ctx.counters.attempted;
+        float t;
+        if (IntersectPrimitive(scene_, id, ray, t)) {
+            ++ctx.counters.testHits;
+            if (Closer(t, int32_t(id), best)) best = Hit{t, int32_t(id)};
+            return true;
+        }
+        return false;
+    };
+
+    // The Initial_List: objects whose extent contains the starting point.
+    const Vec3 s = o + tStart * d;
+    const float tolS = tolerance(tStart);
+    bool done = false;
+    locator_->ForEachContaining(s, tolS, [&](uint32_t id) {
+        if (done) return;
+        if (test(id) && kAnyHit) done = true;
+    });
+    if (done) return;
+
+    // The first slice of each axis that the ray can still cross (5.5.1), taken a tolerance
+    // early so a slice through the starting point is not skipped.
+    uint32_t next[3];
+    float tNext[3];
+    for (int a = 0; a < 3; ++a) {
+        const std::vector<float>& pos = set_.Positions(a);
+        const uint32_t n = uint32_t(pos.size());
+        tNext[a] = kInf;
+        next[a] = UINT32_MAX;
+        if (d[a] > 0.0f) {
+            const uint32_t k = set_.Index(a).FirstAtOrAbove(pos, s[a] - tolS, ctx.counters.steps);
+            if (k < n) {
+                next[a] = k;
+                tNext[a] = (pos[k] - o[a]) * inv[a];
+            }
+        } else if (d[a] < 0.0f) {
+            uint32_t k = set_.Index(a).FirstAtOrAbove(pos, s[a] + tolS, ctx.counters.steps);
+            while (k < n && pos[k] <= s[a] + tolS) ++k;
+            if (k > 0) {
+                next[a] = k - 1;
+                tNext[a] = (pos[k - 1] - o[a]) * inv[a];
+            }
+        }
+    }
+
+    const float tEndSlack = tEnd + tolerance(tEnd);
+    for (;;) {
+        const int a = tNext[0] <= tNext[1] ? (tNext[0] <= tNext[2] ? 0 : 2)
+                                            : (tNext[1] <= tNext[2] ? 1 : 2);
+        const float t = tNext[a];
+        if (!(t <= tEndSlack)) break;  // also ends when every axis is exhausted (inf)
+        if (best.Valid() && t > best.t + tolerance(best.t)) break;
+        ++ctx.counters.steps;
+
+        const uint32_t k = next[a];
+        const Slice& slice = set_.GetSlice(a, k);
+        if (!slice.ids.empty()) {
+            const int u = AxisU(a), v = AxisV(a);
+            const float pu = o[u] + t * d[u], pv = o[v] + t * d[v];
+            const float e = tolerance(t);
+            const CellGrid& g = slice.grid;
+            if (pu + e >= g.u0 && pv + e >= g.v0 && pu - e <= g.u0 + float(g.nu) * g.du &&
+                pv - e <= g.v0 + float(g.nv) * g.dv) {
+                uint32_t i0, i1, j0, j1;
+                g.RangeU(pu - e, pu + e, i0, i1);
+                g.RangeV(pv - e, pv + e, j0, j1);
+                for (uint32_t j = j0; j <= j1; ++j) {
+                    for (uint32_t i = i0; i <= i1; ++i) {
+                        const size_t c = size_t(j) * g.nu + i;
+                        for (uint32_t q = slice.cellStart[c]; q < slice.cellStart[c + 1]; ++q) {
+                            if (test(slice.ids[q]) && kAnyHit) return;
+                        }
+                    }
+                }
+            }
+        }
+        // Advance this axis to its next slice in the ray's direction.
+        const std::vector<float>& pos = set_.Positions(a);
+        if (d[a] > 0.0f) {
+            if (k + 1 < pos.size()) {
+                next[a] = k + 1;
+                tNext[a] = (pos[k + 1] - o[a]) * inv[a];
+            } else {
+                tNext[a] = kInf;
+            }
+        } else {
+            if (k > 0) {
+                next[a] = k - 1;
+                tNext[a] = (pos[k - 1] - o[a]) * inv[a];
+            } else {
+                tNext[a] = kInf;
+            }
+        }
+    }
+}
+
+Hit SetTracer::Intersect(const Ray& ray, TraceContext& ctx) const {
+    Hit best;
+    Trace<false>(ray, ctx, best);
+    return best;
+}
+
+bool SetTracer::Occluded(const Ray& ray, TraceContext& ctx) const {
+    Hit best;
+    Trace<true>(ray, ctx, best);
+    return best.Valid();
+}
+
+}  // namespace setmpi

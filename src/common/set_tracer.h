@@ -1,0 +1,53 @@
+// Ray_Tracer_SET (dissertation 5.4.3): a ray walks from slice to slice in the order it meets
+// them, testing the object lists of the cells it crosses, and stops once the distance walked
+// passes the nearest hit found ("dist" early exit).
+#pragma once
+
+#include <memory>
+
+#include "accel.h"
+#include "set_structure.h"
+
+namespace setmpi {
+
+// Finds the objects whose extent contains a point: the Initial_List of 5.8.2 for rays that
+// start inside extents (eye rays from a camera inside a cube, and every reflected, refracted
+// and shadow ray). A uniform grid of bins over the structure's box, each listing the objects
+// whose extent overlaps it; a lookup returns only the objects that contain the point.
+class ExtentLocator {
+public:
+    ExtentLocator(const Scene& scene, const std::vector<Aabb>& extents, const Aabb& box);
+    // Calls f(id) for every object whose extent, grown by `tolerance`, contains p.
+    template <typename F>
+    void ForEachContaining(const Vec3& p, float tolerance, F&& f) const;
+    size_t Bytes() const { return binStart_.size() * 4 + ids_.size() * 4; }
+
+private:
+    const std::vector<Aabb>& extents_;
+    Aabb box_;
+    uint32_t n_[3] = {1, 1, 1};
+    Vec3 inv_{1.0f};
+    std::vector<uint32_t> binStart_;
+    std::vector<uint32_t> ids_;
+};
+
+class SetTracer : public Accelerator {
+public:
+    SetTracer(const Scene& scene, const SetOptions& options);
+    std::string Name() const override { return "set"; }
+    Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
+    bool Occluded(const Ray& ray, TraceContext& ctx) const override;
+    size_t Bytes() const override;
+    const SetStructure& Structure() const { return set_; }
+
+private:
+    template <bool kAnyHit>
+    void Trace(const Ray& ray, TraceContext& ctx, Hit& best) const;
+
+    const Scene& scene_;
+    SetStructure set_;
+    std::vector<Aabb> extents_;  // each object's extent as the slices see it (inflated faces)
+    std::unique_ptr<ExtentLocator> locator_;
+};
+
+}  // namespace setmpi
