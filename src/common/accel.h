@@ -21,6 +21,7 @@ struct TraceCounters {
     uint64_t testHits = 0;       // tests that found an intersection inside the ray's interval
     uint64_t steps = 0;          // traversal steps (octree leaves, SET slices)
     uint64_t skippedByMarks = 0; // candidates dropped by marks (SET)
+    uint64_t blankJumps = 0;     // SET: blank volumes bypassed (5.5.3)
 
     TraceCounters& operator+=(const TraceCounters& o) {
         rays += o.rays;
@@ -29,6 +30,7 @@ struct TraceCounters {
         testHits += o.testHits;
         steps += o.steps;
         skippedByMarks += o.skippedByMarks;
+        blankJumps += o.blankJumps;
         return *this;
     }
 };

@@ -62,7 +62,8 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& 
 size_t EstimateAcceleratorBytes(const Scene& scene, const Options& options) {
     switch (options.accel) {
         case AccelKind::kClassical: return scene.NumPrims() * sizeof(uint32_t);
-        case AccelKind::kOctree: return EstimateOctreeBytes(scene, ToOctreeOptions(options));
+        case AccelKind::kOctree:
+            return EstimateOctreeBytes(scene, ToOctreeOptions(options), options.maxMemoryBytes);
         case AccelKind::kSet: return EstimateSetBytes(scene, ToSetOptions(options));
     }
     return 0;

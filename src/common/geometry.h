@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -76,11 +77,14 @@ inline bool IntersectBox(const Aabb& box, const Vec3& origin, const Vec3& invDir
     t0 = range.min;
     t1 = range.max;
     for (int a = 0; a < 3; ++a) {
+        if (std::isinf(invDir[a])) {
+            // A zero direction component (of either sign): inside the slab or never in it.
+            if (origin[a] < box.lo[a] || origin[a] > box.hi[a]) return false;
+            continue;
+        }
         float tNear = (box.lo[a] - origin[a]) * invDir[a];
         float tFar = (box.hi[a] - origin[a]) * invDir[a];
         if (tNear > tFar) std::swap(tNear, tFar);
-        // A zero direction component gives 0 * inf = NaN when the origin lies on the slab
-        // face: the comparisons below then keep the current range, which is the right answer.
         tFar *= 1 + 2 * Gamma(3);
         t0 = tNear > t0 ? tNear : t0;
         t1 = tFar < t1 ? tFar : t1;

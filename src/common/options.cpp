@@ -134,7 +134,7 @@ const std::vector<OptionSpec>& Specs() {
              else if (v == "varying") o.cellSizing = CellSizing::kVarying;
              else Bad(n, v, "count, fixed or varying");
          }},
-        {"--octree-height", "H", "8", "octree: maximum height (0: one leaf)",
+        {"--octree-height", "H", "10", "octree: maximum height (0: one leaf)",
          [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},
         {"--octree-bucket", "N", "8", "octree: split a node holding more than N objects",
          [](Options& o, auto& n, auto& v) { o.octreeBucket = int(ParseInt(n, v, 1, 1 << 20)); }},

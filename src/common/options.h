@@ -46,7 +46,7 @@ struct Options {
     bool halfFloat = false;
 
     // Octree (Glassner 1984).
-    int octreeHeight = 8;
+    int octreeHeight = 10;
     int octreeBucket = 8;
     double octreeMinVoxel = 1e-4;  // fraction of the root cube's edge
 

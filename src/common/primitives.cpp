@@ -189,18 +189,16 @@ bool IntersectCone(const Cone& cone, uint8_t flags, const Ray& ray, float& t) {
 
 bool IntersectPrimitive(const Scene& scene, uint32_t primId, const Ray& ray, float& t) {
     const PrimRef& p = scene.prims[primId];
+    if (p.flags & kDegenerate) return false;
     switch (p.kind) {
         case PrimKind::kSphere:
             return IntersectSphere(scene.spheres[p.index], p.flags, ray, t);
         case PrimKind::kTriangle:
-            if (p.flags & kDegenerate) return false;
             return IntersectTriangle(scene.triangles[p.index], p.flags, ray, t);
         case PrimKind::kPolygon:
-            if (p.flags & kDegenerate) return false;
             return IntersectPolygon(scene.polygons[p.index], scene.polygonVertices.data(),
                                     p.flags, ray, t);
         case PrimKind::kCone:
-            if (p.flags & kDegenerate) return false;
             return IntersectCone(scene.cones[p.index], p.flags, ray, t);
     }
     return false;

@@ -38,7 +38,7 @@ struct Triangle {
 // A planar polygon of n >= 3 vertices (convex or not): plane hit, then a crossing-number
 // point-in-polygon test in the plane's dominant projection.
 struct Polygon {
-    Vec3 normal{0.0f, 0.0f, 1.0f};  // unit, from the first vertices (NFF.TXT)
+    Vec3 normal{0.0f, 0.0f, 1.0f};  // unit, Newell's normal (oriented by the CCW winding)
     float planeD = 0.0f;             // dot(normal, p) = planeD on the plane
     uint32_t firstVertex = 0;        // into Scene::polygonVertices
     uint32_t nVertices = 0;

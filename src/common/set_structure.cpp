@@ -240,7 +240,150 @@ void SetStructure::Insert(const std::vector<uint32_t>& primIds) {
         }
     }
     RebuildIndex();
+    if (options_.blankBypass) MarkBlankVolumes();
     UpdateStats();
+}
+
+void SetStructure::FindBlank(const uint32_t lo[3], const uint32_t hi[3],
+                             const std::vector<uint32_t>& ids, int depth) {
+    // The objects whose extent reaches into the open interior of this box of slices. An
+    // extent that only touches a face from outside leaves the interior blank: a ray inside
+    // the interior is inside no extent, and the box's faces are crossings the walk still makes.
+    Aabb cube;
+    for (int a = 0; a < 3; ++a) {
+        cube.lo[a] = positions_[a][lo[a]];
+        cube.hi[a] = positions_[a][hi[a]];
+    }
+    std::vector<uint32_t> inside;
+    for (uint32_t id : ids) {
+        const Aabb& x = extentCache_[id];
+        if (x.lo.x < cube.hi.x && x.hi.x > cube.lo.x && x.lo.y < cube.hi.y &&
+            x.hi.y > cube.lo.y && x.lo.z < cube.hi.z && x.hi.z > cube.lo.z) {
+            inside.push_back(id);
+        }
+    }
+    if (inside.empty()) {
+        BlankBox b;
+        for (int a = 0; a < 3; ++a) {
+            b.lo[a] = lo[a];
+            b.hi[a] = hi[a];
+        }
+        blank_.push_back(b);
+        return;
+    }
+    // Split at the centre slice of every axis that still has one inside (at least three
+    // slices); an axis with two keeps its range.
+    bool canSplit[3];
+    bool any = false;
+    for (int a = 0; a < 3; ++a) {
+        canSplit[a] = hi[a] - lo[a] >= 2;
+        any |= canSplit[a];
+    }
+    if (!any || depth >= options_.blankMaxDepth) return;
+    uint32_t mid[3];
+    for (int a = 0; a < 3; ++a) mid[a] = lo[a] + (hi[a] - lo[a]) / 2;
+    for (int child = 0; child < 8; ++child) {
+        uint32_t clo[3], chi[3];
+        bool skip = false;
+        for (int a = 0; a < 3; ++a) {
+            const bool upper = (child >> a) & 1;
+            if (!canSplit[a]) {
+                if (upper) skip = true;
+                clo[a] = lo[a];
+                chi[a] = hi[a];
+            } else {
+                clo[a] = upper ? mid[a] : lo[a];
+                chi[a] = upper ? hi[a] : mid[a];
+            }
+        }
+        if (!skip) FindBlank(clo, chi, inside, depth + 1);
+    }
+}
+
+void SetStructure::MarkBlankVolumes() {
+    blank_.clear();
+    for (int a = 0; a < 3; ++a) {
+        for (Slice& s : slices_[a]) {
+            s.blankStart.clear();
+            s.blankIds.clear();
+        }
+    }
+    if (positions_[0].size() < 2 || positions_[1].size() < 2 || positions_[2].size() < 2) return;
+    std::vector<uint32_t> ids;
+    extentCache_.assign(scene_.NumPrims(), Aabb{});
+    for (uint32_t id = 0; id < scene_.NumPrims(); ++id) {
+        if (!(scene_.prims[id].flags & kDegenerate)) {
+            ids.push_back(id);
+            extentCache_[id] = ExtentOf(id);
+        }
+    }
+    uint32_t lo[3] = {0, 0, 0};
+    uint32_t hi[3] = {uint32_t(positions_[0].size() - 1), uint32_t(positions_[1].size() - 1),
+                      uint32_t(positions_[2].size() - 1)};
+    FindBlank(lo, hi, ids, 0);
+    extentCache_.clear();
+    extentCache_.shrink_to_fit();
+
+    // Step 5: mark the cells of each blank box's six faces with a pointer to the box.
+    struct Face {
+        float u0, u1, v0, v1;
+        uint32_t box;
+    };
+    std::vector<std::vector<Face>> perSlice[3];
+    for (int a = 0; a < 3; ++a) perSlice[a].resize(slices_[a].size());
+    for (uint32_t bi = 0; bi < blank_.size(); ++bi) {
+        const BlankBox& b = blank_[bi];
+        for (int a = 0; a < 3; ++a) {
+            const int u = AxisU(a), v = AxisV(a);
+            const Face f{positions_[u][b.lo[u]], positions_[u][b.hi[u]], positions_[v][b.lo[v]],
+                         positions_[v][b.hi[v]], bi};
+            perSlice[a][b.lo[a]].push_back(f);
+            perSlice[a][b.hi[a]].push_back(f);
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        for (size_t k = 0; k < slices_[a].size(); ++k) {
+            Slice& s = slices_[a][k];
+            const auto& faces = perSlice[a][k];
+            if (faces.empty()) continue;
+            float u0 = kInf, u1 = -kInf, v0 = kInf, v1 = -kInf;
+            for (const Face& f : faces) {
+                u0 = std::min(u0, f.u0);
+                u1 = std::max(u1, f.u1);
+                v0 = std::min(v0, f.v0);
+                v1 = std::max(v1, f.v1);
+            }
+            const uint32_t n = uint32_t(std::clamp(
+                std::ceil(2.0 * std::sqrt(double(faces.size()))), 1.0,
+                double(options_.maxCellsPerAxis)));
+            s.blankGrid = MakeGrid(u0, u1, v0, v1, n, n);
+            const CellGrid& g = s.blankGrid;
+            s.blankStart.assign(g.NumCells() + 1, 0);
+            for (int pass = 0; pass < 2; ++pass) {
+                std::vector<uint32_t> fill;
+                if (pass == 1) {
+                    for (size_t c = 0; c < g.NumCells(); ++c) s.blankStart[c + 1] += s.blankStart[c];
+                    s.blankIds.assign(s.blankStart[g.NumCells()], 0);
+                    fill.assign(s.blankStart.begin(), s.blankStart.end() - 1);
+                }
+                for (const Face& f : faces) {
+                    uint32_t i0, i1, j0, j1;
+                    g.RangeU(f.u0, f.u1, i0, i1);
+                    g.RangeV(f.v0, f.v1, j0, j1);
+                    for (uint32_t j = j0; j <= j1; ++j) {
+                        for (uint32_t i = i0; i <= i1; ++i) {
+                            const size_t c = size_t(j) * g.nu + i;
+                            if (pass == 0) {
+                                ++s.blankStart[c + 1];
+                            } else {
+                                s.blankIds[fill[c]++] = f.box;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 void SetStructure::BuildSliceCells(Slice& s) const {
@@ -332,6 +475,11 @@ void SetStructure::UpdateStats() {
             stats_.references += s.ids.size();
         }
     }
+    stats_.blankBoxes = blank_.size();
+    stats_.blankMarks = 0;
+    for (int a = 0; a < 3; ++a) {
+        for (const Slice& s : slices_[a]) stats_.blankMarks += s.blankIds.size();
+    }
     stats_.bytes = Bytes();
 }
 
@@ -344,7 +492,8 @@ size_t SetStructure::GlobalIndex(int axis, uint32_t k) const {
 size_t SetStructure::Bytes() const {
     size_t b = 0;
     for (int a = 0; a < 3; ++a) {
-        b += positions_[a].size() * sizeof(float) + index_[a].Bytes();
+        b += positions_[a].size() * sizeof(float) + index_[a].Bytes() +
+             blank_.size() * sizeof(BlankBox);
         for (const Slice& s : slices_[a]) b += s.Bytes();
     }
     return b;

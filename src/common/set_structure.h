@@ -26,6 +26,8 @@ struct SetOptions {
     CellSizing sizing = CellSizing::kVarying;
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
+    bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
+    int blankMaxDepth = 16;      // of the octree over slice indices
 };
 
 // One planar cell grid over a rectangle of a slice, in the slice's (u, v) axes, where
@@ -58,11 +60,17 @@ struct Slice {
     std::vector<uint32_t> cellStart;  // NumCells() + 1 offsets into ids
     std::vector<uint32_t> ids;        // object ids, cell by cell, ascending within a cell
     std::vector<uint8_t> marks;       // beside ids
+    // Blank-volume boxes (5.5.3) with a face on this slice, per cell (CSR like the ids):
+    // indices into SetStructure's blank boxes. Empty when the bypass is off.
+    // They have a grid of their own, sized to their number, so a lookup meets few of them.
+    CellGrid blankGrid;
+    std::vector<uint32_t> blankStart;
+    std::vector<uint32_t> blankIds;
 
     size_t Bytes() const {
         return sizeof(Slice) + entries.size() * sizeof(SliceEntry) +
                cellStart.size() * sizeof(uint32_t) + ids.size() * sizeof(uint32_t) +
-               marks.size();
+               marks.size() + (blankStart.size() + blankIds.size()) * sizeof(uint32_t);
     }
 };
 
@@ -82,6 +90,13 @@ private:
     std::vector<uint32_t> first_;
 };
 
+// A box between slices (slice indices per axis, lo < hi) that no extent reaches into: a ray
+// entering it through a face can jump to where it leaves (5.5.3).
+struct BlankBox {
+    uint32_t lo[3] = {0, 0, 0};
+    uint32_t hi[3] = {0, 0, 0};
+};
+
 struct SetStats {
     size_t slices[3] = {0, 0, 0};
     size_t duplicatesRemoved = 0;
@@ -90,6 +105,8 @@ struct SetStats {
     size_t entries = 0;
     size_t references = 0;  // ids over all cells
     size_t bytes = 0;
+    size_t blankBoxes = 0;
+    size_t blankMarks = 0;   // cells pointing at blank boxes
     double buildSeconds = 0.0;
 };
 
@@ -110,6 +127,7 @@ public:
     size_t GlobalIndex(int axis, uint32_t k) const;
     size_t NumSlicesTotal() const { return NumSlices(0) + NumSlices(1) + NumSlices(2); }
     const SliceIndex& Index(int axis) const { return index_[axis]; }
+    const std::vector<BlankBox>& BlankBoxes() const { return blank_; }
 
     // Adds primitives (ids already in the scene) to the built structure, rebuilding only the
     // slices they touch (5.9.1). New slice positions are inserted in order.
@@ -130,6 +148,11 @@ private:
     void AddPrimitiveEntries(uint32_t id, std::vector<std::pair<float, SliceEntry>> perAxis[3]);
     void BuildSliceCells(Slice& slice) const;
     void RebuildIndex();
+    // Mark_Blank_Volumes (5.5.3) over the whole structure; Insert calls it again, since new
+    // slices change the indices of the boxes.
+    void MarkBlankVolumes();
+    void FindBlank(const uint32_t lo[3], const uint32_t hi[3], const std::vector<uint32_t>& ids,
+                   int depth);
     void UpdateStats();
     float InflateLo(float x) const { return x - kFaceRel * (std::abs(x) + scale_); }
     float InflateHi(float x) const { return x + kFaceRel * (std::abs(x) + scale_); }
@@ -142,6 +165,8 @@ private:
     std::vector<float> positions_[3];
     std::vector<Slice> slices_[3];
     SliceIndex index_[3];
+    std::vector<BlankBox> blank_;
+    std::vector<Aabb> extentCache_;  // during MarkBlankVolumes only
     SetStats stats_;
 };
 

@@ -200,25 +200,89 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
 
         const uint32_t k = next[a];
         const Slice& slice = set_.GetSlice(a, k);
-        if (!slice.ids.empty()) {
-            const int u = AxisU(a), v = AxisV(a);
-            const float pu = o[u] + t * d[u], pv = o[v] + t * d[v];
-            const float e = tolerance(t);
-            const CellGrid& g = slice.grid;
-            if (pu + e >= g.u0 && pv + e >= g.v0 && pu - e <= g.u0 + float(g.nu) * g.du &&
-                pv - e <= g.v0 + float(g.nv) * g.dv) {
-                uint32_t i0, i1, j0, j1;
-                g.RangeU(pu - e, pu + e, i0, i1);
-                g.RangeV(pv - e, pv + e, j0, j1);
-                for (uint32_t j = j0; j <= j1; ++j) {
-                    for (uint32_t i = i0; i <= i1; ++i) {
-                        const size_t c = size_t(j) * g.nu + i;
-                        for (uint32_t q = slice.cellStart[c]; q < slice.cellStart[c + 1]; ++q) {
-                            if (test(slice.ids[q]) && kAnyHit) return;
-                        }
+        const int u = AxisU(a), v = AxisV(a);
+        const float pu = o[u] + t * d[u], pv = o[v] + t * d[v];
+        const float e = tolerance(t);
+        const CellGrid& g = slice.grid;
+        if (!slice.ids.empty() && pu + e >= g.u0 && pv + e >= g.v0 &&
+            pu - e <= g.u0 + float(g.nu) * g.du && pv - e <= g.v0 + float(g.nv) * g.dv) {
+            uint32_t i0, i1, j0, j1;
+            g.RangeU(pu - e, pu + e, i0, i1);
+            g.RangeV(pv - e, pv + e, j0, j1);
+            for (uint32_t j = j0; j <= j1; ++j) {
+                for (uint32_t i = i0; i <= i1; ++i) {
+                    const size_t c = size_t(j) * g.nu + i;
+                    for (uint32_t q = slice.cellStart[c]; q < slice.cellStart[c + 1]; ++q) {
+                        if (test(slice.ids[q]) && kAnyHit) return;
                     }
                 }
             }
+        }
+        // Blank-volume bypass (5.5.3): entering a box no extent reaches into, jump to where
+        // the ray leaves it. Only when the crossing point is inside the face by more than the
+        // tolerance, so the skipped part of the ray is surely inside the box.
+        if (!slice.blankStart.empty()) {
+            const CellGrid& bg = slice.blankGrid;
+            uint32_t i0, i1, j0, j1;
+            bg.RangeU(pu, pu, i0, i1);
+            bg.RangeV(pv, pv, j0, j1);
+            const size_t c = size_t(j0) * bg.nu + i0;
+            bool jumped = false;
+            for (uint32_t q = slice.blankStart[c]; q < slice.blankStart[c + 1] && !jumped; ++q) {
+                const BlankBox& b = set_.BlankBoxes()[slice.blankIds[q]];
+                if ((d[a] > 0.0f ? b.lo[a] : b.hi[a]) != k) continue;  // not its entry face
+                const std::vector<float>& posU = set_.Positions(u);
+                const std::vector<float>& posV = set_.Positions(v);
+                if (!(pu > posU[b.lo[u]] + e && pu < posU[b.hi[u]] - e &&
+                      pv > posV[b.lo[v]] + e && pv < posV[b.hi[v]] - e)) {
+                    continue;
+                }
+                // Where the ray leaves the box: the nearest far face.
+                float tExit = kInf;
+                for (int x = 0; x < 3; ++x) {
+                    if (d[x] == 0.0f) continue;
+                    const float face = set_.Positions(x)[d[x] > 0.0f ? b.hi[x] : b.lo[x]];
+                    tExit = std::min(tExit, (face - o[x]) * inv[x]);
+                }
+                if (!(tExit > t)) continue;  // nothing to skip
+                ++ctx.counters.blankJumps;
+                // Every axis resumes at its first slice inside the box range whose crossing
+                // is not before the exit (less the tolerance): the skipped crossings all lie
+                // inside the box.
+                const float tResume = tExit - tolerance(tExit);
+                for (int x = 0; x < 3; ++x) {
+                    if (d[x] == 0.0f) continue;
+                    const std::vector<float>& pos = set_.Positions(x);
+                    uint32_t lo = b.lo[x], hi = b.hi[x];
+                    // The entry slice itself has been crossed: never resume on it.
+                    if (x == a) {
+                        if (d[x] > 0.0f) lo = k + 1; else hi = k - 1;
+                    }
+                    if (d[x] > 0.0f) {
+                        // smallest k in [lo, hi] with t(k) >= tResume
+                        while (lo < hi) {
+                            const uint32_t m = lo + (hi - lo) / 2;
+                            if ((pos[m] - o[x]) * inv[x] >= tResume) hi = m; else lo = m + 1;
+                        }
+                        if (lo > next[x] || x == a) {
+                            next[x] = lo;
+                            tNext[x] = (pos[lo] - o[x]) * inv[x];
+                        }
+                    } else {
+                        // largest k in [lo, hi] with t(k) >= tResume
+                        while (lo < hi) {
+                            const uint32_t m = lo + (hi - lo + 1) / 2;
+                            if ((pos[m] - o[x]) * inv[x] >= tResume) lo = m; else hi = m - 1;
+                        }
+                        if (lo < next[x] || x == a) {
+                            next[x] = lo;
+                            tNext[x] = (pos[lo] - o[x]) * inv[x];
+                        }
+                    }
+                }
+                jumped = true;
+            }
+            if (jumped) continue;
         }
         // Advance this axis to its next slice in the ray's direction.
         const std::vector<float>& pos = set_.Positions(a);
