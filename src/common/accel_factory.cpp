@@ -53,6 +53,8 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& 
             info.emplace_back("set_cells", std::to_string(st.cells));
             info.emplace_back("set_empty_cells", std::to_string(st.emptyCells));
             info.emplace_back("set_references", std::to_string(st.references));
+            info.emplace_back("set_blank_boxes", std::to_string(st.blankBoxes));
+            info.emplace_back("set_blank_marks", std::to_string(st.blankMarks));
             return set;
         }
     }

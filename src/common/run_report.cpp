@@ -28,6 +28,7 @@ void KindCounters(JsonWriter& w, const char* name, const TraceCounters& c) {
     w.Field("skipped_by_marks", c.skippedByMarks);
     w.Field("steps", c.steps);
     w.Field("steps_per_ray", Ratio(double(c.steps), double(c.rays)));
+    w.Field("blank_jumps", c.blankJumps);
     w.Field("objects_per_ray", Ratio(double(c.attempted), double(c.rays)));
     w.EndObject();
 }

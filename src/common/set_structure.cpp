@@ -244,59 +244,89 @@ void SetStructure::Insert(const std::vector<uint32_t>& primIds) {
     UpdateStats();
 }
 
-void SetStructure::FindBlank(const uint32_t lo[3], const uint32_t hi[3],
-                             const std::vector<uint32_t>& ids, int depth) {
-    // The objects whose extent reaches into the open interior of this box of slices. An
-    // extent that only touches a face from outside leaves the interior blank: a ray inside
-    // the interior is inside no extent, and the box's faces are crossings the walk still makes.
-    Aabb cube;
+void SetStructure::FindBlank(const uint32_t rootLo[3], const uint32_t rootHi[3],
+                             const std::vector<uint32_t>& rootIds, int) {
+    // Breadth first, so that a node budget, when it runs out, leaves the tree equally deep
+    // everywhere rather than deep in one corner.
+    struct Node {
+        uint32_t lo[3], hi[3];
+        std::vector<uint32_t> ids;
+    };
+    std::vector<Node> level(1);
     for (int a = 0; a < 3; ++a) {
-        cube.lo[a] = positions_[a][lo[a]];
-        cube.hi[a] = positions_[a][hi[a]];
+        level[0].lo[a] = rootLo[a];
+        level[0].hi[a] = rootHi[a];
     }
-    std::vector<uint32_t> inside;
-    for (uint32_t id : ids) {
-        const Aabb& x = extentCache_[id];
-        if (x.lo.x < cube.hi.x && x.hi.x > cube.lo.x && x.lo.y < cube.hi.y &&
-            x.hi.y > cube.lo.y && x.lo.z < cube.hi.z && x.hi.z > cube.lo.z) {
-            inside.push_back(id);
-        }
-    }
-    if (inside.empty()) {
-        BlankBox b;
-        for (int a = 0; a < 3; ++a) {
-            b.lo[a] = lo[a];
-            b.hi[a] = hi[a];
-        }
-        blank_.push_back(b);
-        return;
-    }
-    // Split at the centre slice of every axis that still has one inside (at least three
-    // slices); an axis with two keeps its range.
-    bool canSplit[3];
-    bool any = false;
-    for (int a = 0; a < 3; ++a) {
-        canSplit[a] = hi[a] - lo[a] >= 2;
-        any |= canSplit[a];
-    }
-    if (!any || depth >= options_.blankMaxDepth) return;
-    uint32_t mid[3];
-    for (int a = 0; a < 3; ++a) mid[a] = lo[a] + (hi[a] - lo[a]) / 2;
-    for (int child = 0; child < 8; ++child) {
-        uint32_t clo[3], chi[3];
-        bool skip = false;
-        for (int a = 0; a < 3; ++a) {
-            const bool upper = (child >> a) & 1;
-            if (!canSplit[a]) {
-                if (upper) skip = true;
-                clo[a] = lo[a];
-                chi[a] = hi[a];
-            } else {
-                clo[a] = upper ? mid[a] : lo[a];
-                chi[a] = upper ? hi[a] : mid[a];
+    level[0].ids = rootIds;
+    for (int depth = 0; !level.empty(); ++depth) {
+        std::vector<Node> nextLevel;
+        for (Node& node : level) {
+            // The objects whose extent reaches into the open interior of this box of slices.
+            // An extent that only touches a face from outside leaves the interior blank: a
+            // ray inside the interior is inside no extent, and the box's faces are crossings
+            // the walk still makes.
+            Aabb cube;
+            for (int a = 0; a < 3; ++a) {
+                cube.lo[a] = positions_[a][node.lo[a]];
+                cube.hi[a] = positions_[a][node.hi[a]];
+            }
+            std::vector<uint32_t> inside;
+            bool contained = false;
+            for (uint32_t id : node.ids) {
+                const Aabb& x = extentCache_[id];
+                if (x.lo.x < cube.hi.x && x.hi.x > cube.lo.x && x.lo.y < cube.hi.y &&
+                    x.hi.y > cube.lo.y && x.lo.z < cube.hi.z && x.hi.z > cube.lo.z) {
+                    // Step 4.1: a cube inside one extent is occupied through and through.
+                    if (x.lo.x <= cube.lo.x && x.hi.x >= cube.hi.x && x.lo.y <= cube.lo.y &&
+                        x.hi.y >= cube.hi.y && x.lo.z <= cube.lo.z && x.hi.z >= cube.hi.z) {
+                        contained = true;
+                        break;
+                    }
+                    inside.push_back(id);
+                }
+            }
+            if (contained) continue;
+            if (inside.empty()) {
+                BlankBox b;
+                for (int a = 0; a < 3; ++a) {
+                    b.lo[a] = node.lo[a];
+                    b.hi[a] = node.hi[a];
+                }
+                blank_.push_back(b);
+                continue;
+            }
+            // Split at the centre slice of every axis that still has one inside (at least
+            // three slices); an axis with two keeps its range.
+            bool canSplit[3];
+            bool any = false;
+            for (int a = 0; a < 3; ++a) {
+                canSplit[a] = node.hi[a] - node.lo[a] >= 2;
+                any |= canSplit[a];
+            }
+            if (!any || depth >= options_.blankMaxDepth || blankNodesLeft_ < 8) continue;
+            blankNodesLeft_ -= 8;
+            uint32_t mid[3];
+            for (int a = 0; a < 3; ++a) mid[a] = node.lo[a] + (node.hi[a] - node.lo[a]) / 2;
+            for (int child = 0; child < 8; ++child) {
+                Node c;
+                bool skip = false;
+                for (int a = 0; a < 3; ++a) {
+                    const bool upper = (child >> a) & 1;
+                    if (!canSplit[a]) {
+                        if (upper) skip = true;
+                        c.lo[a] = node.lo[a];
+                        c.hi[a] = node.hi[a];
+                    } else {
+                        c.lo[a] = upper ? mid[a] : node.lo[a];
+                        c.hi[a] = upper ? node.hi[a] : mid[a];
+                    }
+                }
+                if (skip) continue;
+                c.ids = inside;
+                nextLevel.push_back(std::move(c));
             }
         }
-        if (!skip) FindBlank(clo, chi, inside, depth + 1);
+        level = std::move(nextLevel);
     }
 }
 
@@ -317,6 +347,7 @@ void SetStructure::MarkBlankVolumes() {
             extentCache_[id] = ExtentOf(id);
         }
     }
+    blankNodesLeft_ = options_.blankNodesPerObject * ids.size() + 4096;
     uint32_t lo[3] = {0, 0, 0};
     uint32_t hi[3] = {uint32_t(positions_[0].size() - 1), uint32_t(positions_[1].size() - 1),
                       uint32_t(positions_[2].size() - 1)};

@@ -27,7 +27,9 @@ struct SetOptions {
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
     bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
-    int blankMaxDepth = 16;      // of the octree over slice indices
+    int blankMaxDepth = 14;      // of the octree over slice indices
+    size_t blankNodesPerObject = 64;  // node budget of that octree, so thin wide extents
+                                      // (a ground plane) cannot make it explode
 };
 
 // One planar cell grid over a rectangle of a slice, in the slice's (u, v) axes, where
@@ -167,6 +169,7 @@ private:
     SliceIndex index_[3];
     std::vector<BlankBox> blank_;
     std::vector<Aabb> extentCache_;  // during MarkBlankVolumes only
+    size_t blankNodesLeft_ = 0;      // during MarkBlankVolumes only
     SetStats stats_;
 };
 
