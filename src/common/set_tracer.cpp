@@ -221,8 +221,9 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
         // Blank-volume bypass (5.5.3): entering a box no extent reaches into, jump to where
         // the ray leaves it. Only when the crossing point is inside the face by more than the
         // tolerance, so the skipped part of the ray is surely inside the box.
-        if (!slice.blankStart.empty()) {
-            const CellGrid& bg = slice.blankGrid;
+        const CellGrid& bg = slice.blankGrid;
+        if (!slice.blankStart.empty() && pu > bg.u0 && pv > bg.v0 &&
+            pu < bg.u0 + float(bg.nu) * bg.du && pv < bg.v0 + float(bg.nv) * bg.dv) {
             uint32_t i0, i1, j0, j1;
             bg.RangeU(pu, pu, i0, i1);
             bg.RangeV(pv, pv, j0, j1);
