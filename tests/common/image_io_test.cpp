@@ -10,6 +10,7 @@
 
 #include "atomic_file.h"
 #include "errors.h"
+#include "temp_dir_test.h"
 #include "exr_io.h"
 #include "image.h"
 #include "png_io.h"
@@ -19,25 +20,7 @@ namespace fs = std::filesystem;
 namespace setmpi {
 namespace {
 
-// A fresh directory per test, removed afterwards.
-class ImageIoTest : public ::testing::Test {
-protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / ("set_mpi_test_" + std::to_string(::getpid()) + "_" +
-                                            info->test_suite_name() + "_" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-    int FilesInDir() const {
-        int n = 0;
-        for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_)) ++n;
-        return n;
-    }
-    fs::path dir_;
-};
+using ImageIoTest = TempDirTest;
 
 using AtomicFileTest = ImageIoTest;
 using ExrTest = ImageIoTest;
