@@ -22,6 +22,8 @@ struct TraceCounters {
     uint64_t steps = 0;          // traversal steps (octree leaves, SET slices)
     uint64_t skippedByMarks = 0; // candidates dropped by marks (SET)
     uint64_t blankJumps = 0;     // SET: blank volumes bypassed (5.5.3)
+    uint64_t skippedSlices = 0;  // SET: crossings of empty cells skipped
+    uint64_t rejectedByFace = 0; // SET: listed in the cell, but the crossing misses the face
 
     TraceCounters& operator+=(const TraceCounters& o) {
         rays += o.rays;
@@ -31,6 +33,8 @@ struct TraceCounters {
         steps += o.steps;
         skippedByMarks += o.skippedByMarks;
         blankJumps += o.blankJumps;
+        skippedSlices += o.skippedSlices;
+        rejectedByFace += o.rejectedByFace;
         return *this;
     }
 };

@@ -29,6 +29,8 @@ void KindCounters(JsonWriter& w, const char* name, const TraceCounters& c) {
     w.Field("steps", c.steps);
     w.Field("steps_per_ray", Ratio(double(c.steps), double(c.rays)));
     w.Field("blank_jumps", c.blankJumps);
+    w.Field("skipped_slices", c.skippedSlices);
+    w.Field("rejected_by_face", c.rejectedByFace);
     w.Field("objects_per_ray", Ratio(double(c.attempted), double(c.rays)));
     w.EndObject();
 }

@@ -241,7 +241,50 @@ void SetStructure::Insert(const std::vector<uint32_t>& primIds) {
     }
     RebuildIndex();
     if (options_.blankBypass) MarkBlankVolumes();
+    BuildEmptySkips();
     UpdateStats();
+}
+
+void SetStructure::BuildEmptySkips() {
+    for (int a = 0; a < 3; ++a) {
+        ColumnIndex& ci = columns_[a];
+        ci = ColumnIndex{};
+        if (!options_.emptySkip || slices_[a].empty()) continue;
+        const int u = AxisU(a), v = AxisV(a);
+        const uint32_t n = uint32_t(std::max(1, options_.skipColumns));
+        ci.grid = MakeGrid(box_.lo[u], box_.hi[u], box_.lo[v], box_.hi[v], n, n);
+        const size_t nCols = ci.grid.NumCells();
+        ci.start.assign(nCols + 1, 0);
+        std::vector<uint32_t> last(nCols, UINT32_MAX);
+        for (int pass = 0; pass < 2; ++pass) {
+            std::vector<uint32_t> fill;
+            if (pass == 1) {
+                for (size_t c = 0; c < nCols; ++c) ci.start[c + 1] += ci.start[c];
+                ci.slices.assign(ci.start[nCols], 0);
+                fill.assign(ci.start.begin(), ci.start.end() - 1);
+                std::fill(last.begin(), last.end(), UINT32_MAX);
+            }
+            for (uint32_t k = 0; k < slices_[a].size(); ++k) {
+                for (const SliceEntry& e : slices_[a][k].entries) {
+                    uint32_t i0, i1, j0, j1;
+                    ci.grid.RangeU(e.u0, e.u1, i0, i1);
+                    ci.grid.RangeV(e.v0, e.v1, j0, j1);
+                    for (uint32_t j = j0; j <= j1; ++j) {
+                        for (uint32_t i = i0; i <= i1; ++i) {
+                            const size_t c = size_t(j) * n + i;
+                            if (last[c] == k) continue;  // this slice is listed already
+                            last[c] = k;
+                            if (pass == 0) {
+                                ++ci.start[c + 1];
+                            } else {
+                                ci.slices[fill[c]++] = k;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 void SetStructure::FindBlank(const uint32_t rootLo[3], const uint32_t rootHi[3],
@@ -472,8 +515,10 @@ void SetStructure::BuildSliceCells(Slice& s) const {
     for (size_t c = 0; c < nCells; ++c) s.cellStart[c + 1] += s.cellStart[c];
     s.ids.assign(s.cellStart[nCells], 0);
     s.marks.assign(s.cellStart[nCells], 0);
+    s.entryOf.assign(s.cellStart[nCells], 0);
     std::vector<uint32_t> fill(s.cellStart.begin(), s.cellStart.end() - 1);
-    for (const SliceEntry& e : s.entries) {
+    for (uint32_t ei = 0; ei < s.entries.size(); ++ei) {
+        const SliceEntry& e = s.entries[ei];
         uint32_t i0, i1, j0, j1;
         s.grid.RangeU(e.u0, e.u1, i0, i1);
         s.grid.RangeV(e.v0, e.v1, j0, j1);
@@ -482,6 +527,7 @@ void SetStructure::BuildSliceCells(Slice& s) const {
                 const uint32_t at = fill[size_t(j) * s.grid.nu + i]++;
                 s.ids[at] = e.primId;
                 s.marks[at] = e.marks;
+                s.entryOf[at] = ei;
             }
         }
     }
@@ -523,7 +569,7 @@ size_t SetStructure::GlobalIndex(int axis, uint32_t k) const {
 size_t SetStructure::Bytes() const {
     size_t b = 0;
     for (int a = 0; a < 3; ++a) {
-        b += positions_[a].size() * sizeof(float) + index_[a].Bytes() +
+        b += positions_[a].size() * sizeof(float) + index_[a].Bytes() + columns_[a].Bytes() +
              blank_.size() * sizeof(BlankBox);
         for (const Slice& s : slices_[a]) b += s.Bytes();
     }

@@ -27,6 +27,10 @@ struct SetOptions {
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
     bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
+    // A column index per axis: a grid of columns across the slices, each listing the slices
+    // with a face reaching into it, so a ray that stays in a column skips the slices between.
+    bool emptySkip = true;
+    int skipColumns = 32;  // columns per side of that grid
     int blankMaxDepth = 14;      // of the octree over slice indices
     size_t blankNodesPerObject = 64;  // node budget of that octree, so thin wide extents
                                       // (a ground plane) cannot make it explode
@@ -62,6 +66,7 @@ struct Slice {
     std::vector<uint32_t> cellStart;  // NumCells() + 1 offsets into ids
     std::vector<uint32_t> ids;        // object ids, cell by cell, ascending within a cell
     std::vector<uint8_t> marks;       // beside ids
+    std::vector<uint32_t> entryOf;    // beside ids: the entry (face) that put the id there
     // Blank-volume boxes (5.5.3) with a face on this slice, per cell (CSR like the ids):
     // indices into SetStructure's blank boxes. Empty when the bypass is off.
     // They have a grid of their own, sized to their number, so a lookup meets few of them.
@@ -71,7 +76,7 @@ struct Slice {
 
     size_t Bytes() const {
         return sizeof(Slice) + entries.size() * sizeof(SliceEntry) +
-               cellStart.size() * sizeof(uint32_t) + ids.size() * sizeof(uint32_t) +
+               cellStart.size() * sizeof(uint32_t) + 2 * ids.size() * sizeof(uint32_t) +
                marks.size() + (blankStart.size() + blankIds.size()) * sizeof(uint32_t);
     }
 };
@@ -90,6 +95,16 @@ public:
 private:
     float lo_ = 0, invWidth_ = 1;
     std::vector<uint32_t> first_;
+};
+
+// For one axis: columns across all its slices, each listing (ascending) the slices that have a
+// face reaching into the column. A ray crossing a slice inside a column can skip to the next
+// listed slice while it stays in the column: the slices between hold nothing there.
+struct ColumnIndex {
+    CellGrid grid;
+    std::vector<uint32_t> start;   // grid.NumCells() + 1 offsets
+    std::vector<uint32_t> slices;  // slice indices, ascending per column
+    size_t Bytes() const { return (start.size() + slices.size()) * sizeof(uint32_t); }
 };
 
 // A box between slices (slice indices per axis, lo < hi) that no extent reaches into: a ray
@@ -130,6 +145,8 @@ public:
     size_t NumSlicesTotal() const { return NumSlices(0) + NumSlices(1) + NumSlices(2); }
     const SliceIndex& Index(int axis) const { return index_[axis]; }
     const std::vector<BlankBox>& BlankBoxes() const { return blank_; }
+    // Empty (no cells) when the skip is off.
+    const ColumnIndex& Columns(int axis) const { return columns_[axis]; }
 
     // Adds primitives (ids already in the scene) to the built structure, rebuilding only the
     // slices they touch (5.9.1). New slice positions are inserted in order.
@@ -150,6 +167,7 @@ private:
     void AddPrimitiveEntries(uint32_t id, std::vector<std::pair<float, SliceEntry>> perAxis[3]);
     void BuildSliceCells(Slice& slice) const;
     void RebuildIndex();
+    void BuildEmptySkips();
     // Mark_Blank_Volumes (5.5.3) over the whole structure; Insert calls it again, since new
     // slices change the indices of the boxes.
     void MarkBlankVolumes();
@@ -168,6 +186,7 @@ private:
     std::vector<Slice> slices_[3];
     SliceIndex index_[3];
     std::vector<BlankBox> blank_;
+    ColumnIndex columns_[3];
     std::vector<Aabb> extentCache_;  // during MarkBlankVolumes only
     size_t blankNodesLeft_ = 0;      // during MarkBlankVolumes only
     SetStats stats_;

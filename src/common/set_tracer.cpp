@@ -133,10 +133,13 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
     ctx.NextRay();
     const Vec3 o = ray.origin, d = ray.dir;
     const Vec3 inv = 1.0f / d;
-    float tStart, tEnd;
-    if (!IntersectBox(set_.Box(), o, inv, ray.t, tStart, tEnd)) return;
     const float oMag = MaxAbs(o);
     auto tolerance = [&](float t) { return kPointRel * (oMag + std::abs(t) + set_.Scale()); };
+    // The box is clipped to the interval widened by the tolerance: a hit at the very end of
+    // the interval may lie on the box, whose entry then rounds to just past the end.
+    float tStart, tEnd;
+    const Interval widened{ray.t.min - tolerance(ray.t.min), ray.t.max + tolerance(ray.t.max)};
+    if (!IntersectBox(set_.Box(), o, inv, widened, tStart, tEnd)) return;
 
     auto test = [&](uint32_t id) -> bool {
         if (ctx.mailbox[id] == ctx.stamp) {
@@ -213,6 +216,13 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                 for (uint32_t i = i0; i <= i1; ++i) {
                     const size_t c = size_t(j) * g.nu + i;
                     for (uint32_t q = slice.cellStart[c]; q < slice.cellStart[c + 1]; ++q) {
+                        // The face itself, not just its cells: a crossing outside the face
+                        // (beyond the tolerance) does not enter the extent there.
+                        const SliceEntry& f = slice.entries[slice.entryOf[q]];
+                        if (pu + e < f.u0 || pu - e > f.u1 || pv + e < f.v0 || pv - e > f.v1) {
+                            ++ctx.counters.rejectedByFace;
+                            continue;
+                        }
                         if (test(slice.ids[q]) && kAnyHit) return;
                     }
                 }
@@ -284,6 +294,70 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                 jumped = true;
             }
             if (jumped) continue;
+        }
+        // Column skip: inside one column of the axis's column index (with the tolerance to
+        // spare), the next slice with anything in this column is the next one listed there.
+        // While the ray stays in the column shrunk by the tolerance, each crossing between
+        // would look up only what lies in this column, which is nothing: skip them. The ray's
+        // points between here and tLeave lie in the shrunk column (it is convex).
+        const ColumnIndex& ci = set_.Columns(a);
+        const CellGrid& cg = ci.grid;
+        if (!ci.start.empty() && pu - e >= cg.u0 && pv - e >= cg.v0 &&
+            pu + e < cg.u0 + float(cg.nu) * cg.du && pv + e < cg.v0 + float(cg.nv) * cg.dv) {
+            uint32_t i0, i1, j0, j1;
+            cg.RangeU(pu - e, pu + e, i0, i1);
+            cg.RangeV(pv - e, pv + e, j0, j1);
+            if (i0 == i1 && j0 == j1) {
+                const size_t c = size_t(j0) * cg.nu + i0;
+                const uint32_t* first = ci.slices.data() + ci.start[c];
+                const uint32_t* last = ci.slices.data() + ci.start[c + 1];
+                const std::vector<float>& pos = set_.Positions(a);
+                const int64_t n = int64_t(pos.size());
+                // The next listed slice in the ray's direction (n or -1 when none).
+                int64_t kn;
+                if (d[a] > 0.0f) {
+                    const uint32_t* it = std::upper_bound(first, last, k);
+                    kn = it == last ? n : int64_t(*it);
+                } else {
+                    const uint32_t* it = std::lower_bound(first, last, k);
+                    kn = it == first ? -1 : int64_t(*(it - 1));
+                }
+                const int64_t dir = d[a] > 0.0f ? 1 : -1;
+                const int64_t skippable = (kn - int64_t(k)) * dir - 1;  // slices strictly between
+                if (skippable > 0) {
+                    const float cu0 = cg.u0 + float(i0) * cg.du + e;
+                    const float cu1 = cg.u0 + float(i0 + 1) * cg.du - e;
+                    const float cv0 = cg.v0 + float(j0) * cg.dv + e;
+                    const float cv1 = cg.v0 + float(j0 + 1) * cg.dv - e;
+                    float tLeave = kInf;
+                    if (d[u] != 0.0f) {
+                        tLeave = std::min(tLeave, ((d[u] > 0.0f ? cu1 : cu0) - o[u]) * inv[u]);
+                    }
+                    if (d[v] != 0.0f) {
+                        tLeave = std::min(tLeave, ((d[v] > 0.0f ? cv1 : cv0) - o[v]) * inv[v]);
+                    }
+                    // The furthest of the skippable slices crossed before tLeave.
+                    auto tOf = [&](int64_t m) {
+                        return (pos[size_t(int64_t(k) + dir * m)] - o[a]) * inv[a];
+                    };
+                    int64_t lo = 0, hi = skippable;
+                    while (lo < hi) {
+                        const int64_t m = lo + (hi - lo + 1) / 2;
+                        if (tOf(m) <= tLeave) lo = m; else hi = m - 1;
+                    }
+                    if (lo > 0) {
+                        const int64_t target = int64_t(k) + dir * (lo + 1);
+                        ctx.counters.skippedSlices += uint64_t(lo);
+                        if (target >= 0 && target < n) {
+                            next[a] = uint32_t(target);
+                            tNext[a] = (pos[size_t(target)] - o[a]) * inv[a];
+                        } else {
+                            tNext[a] = kInf;
+                        }
+                        continue;
+                    }
+                }
+            }
         }
         // Advance this axis to its next slice in the ray's direction.
         const std::vector<float>& pos = set_.Positions(a);
