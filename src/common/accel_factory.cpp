@@ -11,6 +11,8 @@ namespace {
 SetOptions ToSetOptions(const Options& o) {
     SetOptions so;
     so.sizing = o.cellSizing;
+    so.blankBypass = o.blankBypass;
+    so.emptySkip = o.columnSkip;
     if (o.cellsX > 0) {
         so.cellsU = o.cellsX;
         so.cellsV = o.cellsY;

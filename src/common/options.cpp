@@ -134,6 +134,12 @@ const std::vector<OptionSpec>& Specs() {
              else if (v == "varying") o.cellSizing = CellSizing::kVarying;
              else Bad(n, v, "count, fixed or varying");
          }},
+        {"--no-blank-bypass", "", "bypass on",
+         "SET: no octree marking of blank volumes (dissertation 5.5.3)",
+         [](Options& o, auto&, auto&) { o.blankBypass = false; }},
+        {"--no-column-skip", "", "skip on",
+         "SET: walk every slice, without the column index that skips empty ones",
+         [](Options& o, auto&, auto&) { o.columnSkip = false; }},
         {"--octree-height", "H", "10", "octree: maximum height (0: one leaf)",
          [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},
         {"--octree-bucket", "N", "8", "octree: split a node holding more than N objects",

@@ -36,6 +36,8 @@ struct Options {
     AccelKind accel = AccelKind::kOctree;
     int cellsX = 0, cellsY = 0;  // 0: chosen by the structure
     CellSizing cellSizing = CellSizing::kVarying;
+    bool blankBypass = true;  // SET 5.5.3
+    bool columnSkip = true;   // SET column index
     uint64_t seed = 1;
     int threads = 1;
     bool quiet = false;
