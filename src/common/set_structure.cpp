@@ -125,7 +125,23 @@ uint32_t SliceIndex::FirstAtOrAbove(const std::vector<float>& positions, float x
     return k;
 }
 
+namespace {
+
+std::vector<uint32_t> AllNonDegenerate(const Scene& scene) {
+    std::vector<uint32_t> ids;
+    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
+        if (!(scene.prims[id].flags & kDegenerate)) ids.push_back(id);
+    }
+    return ids;
+}
+
+}  // namespace
+
 SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
+    : SetStructure(scene, options, AllNonDegenerate(scene)) {}
+
+SetStructure::SetStructure(const Scene& scene, const SetOptions& options,
+                           const std::vector<uint32_t>& initialIds)
     : scene_(scene), options_(options) {
     const auto t0 = std::chrono::steady_clock::now();
     box_ = scene.bounds;
@@ -138,10 +154,7 @@ SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
         box_.hi[a] = InflateHi(box_.hi[a]);
     }
 
-    std::vector<uint32_t> ids;
-    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
-        if (!(scene.prims[id].flags & kDegenerate)) ids.push_back(id);
-    }
+    const std::vector<uint32_t> ids = AllNonDegenerate(scene);
     if (options_.sizing == CellSizing::kFixed) {
         // 5.6.1.2: the minimum spacing of all extent coordinates, per axis.
         for (int a = 0; a < 3; ++a) {
@@ -155,7 +168,7 @@ SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
             minSpacing_[a] = MinSpacing(coords);
         }
     }
-    Insert(ids);
+    Insert(initialIds);
     stats_.buildSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -187,7 +200,20 @@ void SetStructure::AddPrimitiveEntries(uint32_t id,
     }
 }
 
-void SetStructure::Insert(const std::vector<uint32_t>& primIds) {
+void SetStructure::Insert(const std::vector<uint32_t>& requested) {
+    std::vector<uint32_t> primIds;
+    for (uint32_t id : requested) {
+        if (id < scene_.NumPrims() && !(scene_.prims[id].flags & kDegenerate) &&
+            !std::binary_search(insertedIds_.begin(), insertedIds_.end(), id)) {
+            primIds.push_back(id);
+        }
+    }
+    std::sort(primIds.begin(), primIds.end());
+    primIds.erase(std::unique(primIds.begin(), primIds.end()), primIds.end());
+    std::vector<uint32_t> merged;
+    std::merge(insertedIds_.begin(), insertedIds_.end(), primIds.begin(), primIds.end(),
+               std::back_inserter(merged));
+    insertedIds_ = std::move(merged);
     std::vector<std::pair<float, SliceEntry>> perAxis[3];
     for (uint32_t id : primIds) AddPrimitiveEntries(id, perAxis);
 
@@ -382,14 +408,9 @@ void SetStructure::MarkBlankVolumes() {
         }
     }
     if (positions_[0].size() < 2 || positions_[1].size() < 2 || positions_[2].size() < 2) return;
-    std::vector<uint32_t> ids;
+    const std::vector<uint32_t>& ids = insertedIds_;
     extentCache_.assign(scene_.NumPrims(), Aabb{});
-    for (uint32_t id = 0; id < scene_.NumPrims(); ++id) {
-        if (!(scene_.prims[id].flags & kDegenerate)) {
-            ids.push_back(id);
-            extentCache_[id] = ExtentOf(id);
-        }
-    }
+    for (uint32_t id : ids) extentCache_[id] = ExtentOf(id);
     blankNodesLeft_ = options_.blankNodesPerObject * ids.size() + 4096;
     uint32_t lo[3] = {0, 0, 0};
     uint32_t hi[3] = {uint32_t(positions_[0].size() - 1), uint32_t(positions_[1].size() - 1),

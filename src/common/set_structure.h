@@ -130,7 +130,13 @@ struct SetStats {
 // The whole structure: all slices of the three axes, in one sequence x then y then z.
 class SetStructure {
 public:
+    // Over every non-degenerate primitive of the scene.
     SetStructure(const Scene& scene, const SetOptions& options);
+    // Over the given primitives only; Insert adds the others later. The box and the cell
+    // sizes come from the whole scene, so inserting the rest in any order gives the structure
+    // that building with all of them gives.
+    SetStructure(const Scene& scene, const SetOptions& options,
+                 const std::vector<uint32_t>& initialIds);
 
     const Scene& GetScene() const { return scene_; }
     const SetOptions& Options() const { return options_; }
@@ -148,8 +154,9 @@ public:
     // Empty (no cells) when the skip is off.
     const ColumnIndex& Columns(int axis) const { return columns_[axis]; }
 
-    // Adds primitives (ids already in the scene) to the built structure, rebuilding only the
-    // slices they touch (5.9.1). New slice positions are inserted in order.
+    // Adds primitives (ids already in the scene, not yet inserted) to the built structure,
+    // rebuilding only the slices they touch (5.9.1). New slice positions are inserted in
+    // order. The blank volumes are marked again: new slices renumber the slices they span.
     void Insert(const std::vector<uint32_t>& primIds);
 
     // An object's extent as the slices see it: its bounds with every face moved outward.
@@ -157,6 +164,7 @@ public:
     float Scale() const { return scale_; }
 
     const SetStats& Stats() const { return stats_; }
+    const std::vector<uint32_t>& InsertedIds() const { return insertedIds_; }
     size_t Bytes() const;
 
     // The relative tolerance of the slice planes: a face is moved outward by this fraction
@@ -187,6 +195,7 @@ private:
     SliceIndex index_[3];
     std::vector<BlankBox> blank_;
     ColumnIndex columns_[3];
+    std::vector<uint32_t> insertedIds_;  // ascending
     std::vector<Aabb> extentCache_;  // during MarkBlankVolumes only
     size_t blankNodesLeft_ = 0;      // during MarkBlankVolumes only
     SetStats stats_;

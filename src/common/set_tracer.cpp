@@ -22,14 +22,11 @@ inline float MaxAbs(const Vec3& v) {
 
 }  // namespace
 
-ExtentLocator::ExtentLocator(const Scene& scene, const std::vector<Aabb>& extents,
-                             const Aabb& box)
+ExtentLocator::ExtentLocator(const std::vector<uint32_t>& objectIds,
+                             const std::vector<Aabb>& extents, const Aabb& box)
     : extents_(extents), box_(box) {
     // About one bin per object, shaped like the box.
-    size_t nObjects = 0;
-    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
-        nObjects += !(scene.prims[id].flags & kDegenerate);
-    }
+    const size_t nObjects = objectIds.size();
     const Vec3 e = glm::max(box.Extent(), Vec3(1e-30f));
     const double cellVolume = double(e.x) * e.y * e.z / double(std::max<size_t>(nObjects, 1));
     const double side = std::cbrt(cellVolume);
@@ -54,8 +51,7 @@ ExtentLocator::ExtentLocator(const Scene& scene, const std::vector<Aabb>& extent
             ids_.assign(binStart_[nBins], 0);
             fill.assign(binStart_.begin(), binStart_.end() - 1);
         }
-        for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
-            if (scene.prims[id].flags & kDegenerate) continue;
+        for (uint32_t id : objectIds) {
             uint32_t lo[3], hi[3];
             binRange(extents_[id], lo, hi);
             for (uint32_t z = lo[2]; z <= hi[2]; ++z) {
@@ -105,11 +101,24 @@ void ExtentLocator::ForEachContaining(const Vec3& p, float tol, F&& f) const {
 
 SetTracer::SetTracer(const Scene& scene, const SetOptions& options)
     : scene_(scene), set_(scene, options) {
-    extents_.resize(scene.NumPrims());
-    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
-        if (!(scene.prims[id].flags & kDegenerate)) extents_[id] = set_.ExtentOf(id);
-    }
-    locator_ = std::make_unique<ExtentLocator>(scene, extents_, set_.Box());
+    RebuildLocator();
+}
+
+SetTracer::SetTracer(const Scene& scene, const SetOptions& options,
+                     const std::vector<uint32_t>& initialIds)
+    : scene_(scene), set_(scene, options, initialIds) {
+    RebuildLocator();
+}
+
+void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
+    set_.Insert(primIds);
+    RebuildLocator();
+}
+
+void SetTracer::RebuildLocator() {
+    extents_.assign(scene_.NumPrims(), Aabb{});
+    for (uint32_t id : set_.InsertedIds()) extents_[id] = set_.ExtentOf(id);
+    locator_ = std::make_unique<ExtentLocator>(set_.InsertedIds(), extents_, set_.Box());
 }
 
 size_t SetTracer::Bytes() const {

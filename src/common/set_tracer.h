@@ -16,7 +16,9 @@ namespace setmpi {
 // whose extent overlaps it; a lookup returns only the objects that contain the point.
 class ExtentLocator {
 public:
-    ExtentLocator(const Scene& scene, const std::vector<Aabb>& extents, const Aabb& box);
+    // Over the given objects only.
+    ExtentLocator(const std::vector<uint32_t>& ids, const std::vector<Aabb>& extents,
+                  const Aabb& box);
     // Calls f(id) for every object whose extent, grown by `tolerance`, contains p.
     template <typename F>
     void ForEachContaining(const Vec3& p, float tolerance, F&& f) const;
@@ -34,6 +36,10 @@ private:
 class SetTracer : public Accelerator {
 public:
     SetTracer(const Scene& scene, const SetOptions& options);
+    // Over the given primitives only; Insert adds more (5.9.1).
+    SetTracer(const Scene& scene, const SetOptions& options,
+              const std::vector<uint32_t>& initialIds);
+    void Insert(const std::vector<uint32_t>& primIds);
     std::string Name() const override { return "set"; }
     Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
     bool Occluded(const Ray& ray, TraceContext& ctx) const override;
@@ -41,6 +47,7 @@ public:
     const SetStructure& Structure() const { return set_; }
 
 private:
+    void RebuildLocator();
     template <bool kAnyHit>
     void Trace(const Ray& ray, TraceContext& ctx, Hit& best) const;
 
