@@ -8,6 +8,8 @@
 #include <type_traits>
 
 #include "accel_factory.h"
+#include "camera.h"
+#include "classical.h"
 #include "errors.h"
 #include "host/host_output.h"
 #include "render.h"
@@ -130,6 +132,38 @@ int RunJob(MpiSession& mpi, const Options& options) {
     RunReport report;
     std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, options, report.accelInfo);
     const double accelSeconds = Since(tBuild);
+
+    if (options.tracePixel) {
+        // A diagnostic for one ray: the walk as the structure describes it, and brute force's
+        // answer beside it. No image.
+        if (!isHost) return 0;
+        const auto [px, py] = *options.tracePixel;
+        if (px >= frame.GridWidth() || py >= frame.GridHeight()) {
+            throw UsageError("--trace-pixel " + std::to_string(px) + "," + std::to_string(py) +
+                             " is outside the " + std::to_string(frame.GridWidth()) + "x" +
+                             std::to_string(frame.GridHeight()) + " ray grid");
+        }
+        const Camera camera(scene.camera, scene.origin);
+        const Ray ray = frame.corners ? camera.CornerRay(px, py, frame.width, frame.height)
+                                      : camera.PixelRay(px, py, frame.width, frame.height);
+        std::string log;
+        TraceContext ctx(scene.NumPrims());
+        ctx.walkLog = &log;
+        const Hit hit = accel->Intersect(ray, ctx);
+        if (log.empty()) {
+            log = std::string("(") + AccelName(options.accel) + " does not describe its walk)\n";
+        }
+        TraceContext refCtx(scene.NumPrims());
+        const Hit ref = Classical(scene).Intersect(ray, refCtx);
+        std::printf("pixel (%d, %d), %s:\n%s", px, py, AccelName(options.accel), log.c_str());
+        std::printf("counts: %llu tests, %llu avoided by the mailbox, %llu steps\n",
+                    (unsigned long long)ctx.counters.attempted,
+                    (unsigned long long)ctx.counters.avoided,
+                    (unsigned long long)ctx.counters.steps);
+        std::printf("brute force: %s\n",
+                    ref.primId == hit.primId && ref.t == hit.t ? "the same hit" : "DIFFERS");
+        return 0;
+    }
 
     FrameBuffers buffers;
     buffers.Resize(frame.GridWidth(), frame.GridHeight());

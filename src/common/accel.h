@@ -44,6 +44,8 @@ struct TraceContext {
     TraceCounters counters;
     std::vector<uint32_t> mailbox;  // last ray stamp that tested each primitive id
     uint32_t stamp = 0;
+    // When set, an accelerator describes its walk here, one event a line (--trace-pixel).
+    std::string* walkLog = nullptr;
 
     explicit TraceContext(size_t nPrims = 0) : mailbox(nPrims, 0) {}
     // Starts a new ray for mailboxing; clears the stamps when the counter wraps.

@@ -140,6 +140,15 @@ const std::vector<OptionSpec>& Specs() {
         {"--no-column-skip", "", "skip on",
          "SET: walk every slice, without the column index that skips empty ones",
          [](Options& o, auto&, auto&) { o.columnSkip = false; }},
+        {"--trace-pixel", "X,Y", "none",
+         "print the walk of pixel (X, Y)'s eye ray (slices, cells, tests) and stop",
+         [](Options& o, auto& n, auto& v) {
+             auto c = ParseList(n, v, 2, 2);
+             if (c[0] < 0 || c[1] < 0 || c[0] != std::floor(c[0]) || c[1] != std::floor(c[1])) {
+                 Bad(n, v, "two non-negative pixel coordinates X,Y");
+             }
+             o.tracePixel = std::make_pair(int(c[0]), int(c[1]));
+         }},
         {"--octree-height", "H", "10", "octree: maximum height (0: one leaf)",
          [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},
         {"--octree-bucket", "N", "8", "octree: split a node holding more than N objects",

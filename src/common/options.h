@@ -38,6 +38,7 @@ struct Options {
     CellSizing cellSizing = CellSizing::kVarying;
     bool blankBypass = true;  // SET 5.5.3
     bool columnSkip = true;   // SET column index
+    std::optional<std::pair<int, int>> tracePixel;  // print this pixel's walk and stop
     uint64_t seed = 1;
     int threads = 1;
     bool quiet = false;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "primitives.h"
 
@@ -15,6 +16,17 @@ inline int AxisV(int axis) { return axis == 0 ? 2 : axis - 1; }
 // error is a few ulps of |origin| + t, and the tolerance must exceed the error of both the
 // crossing point and a primitive's hit point.
 constexpr float kPointRel = 1e-6f;
+
+// Appends a printf-formatted line to the walk log (only called when one is attached).
+template <typename... Args>
+void Log(std::string* log, const char* format, Args... args) {
+    char line[256];
+    std::snprintf(line, sizeof line, format, args...);
+    *log += line;
+    *log += '\n';
+}
+
+constexpr char kAxisName[3] = {'x', 'y', 'z'};
 
 inline float MaxAbs(const Vec3& v) {
     return std::max(std::max(std::abs(v.x), std::abs(v.y)), std::abs(v.z));
@@ -160,15 +172,22 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
         float t;
         if (IntersectPrimitive(scene_, id, ray, t)) {
             ++ctx.counters.testHits;
+            if (ctx.walkLog) Log(ctx.walkLog, "    test %u: hit at t=%.9g", id, t);
             if (Closer(t, int32_t(id), best)) best = Hit{t, int32_t(id)};
             return true;
         }
+        if (ctx.walkLog) Log(ctx.walkLog, "    test %u: miss", id);
         return false;
     };
 
     // The Initial_List: objects whose extent contains the starting point.
     const Vec3 s = o + tStart * d;
     const float tolS = tolerance(tStart);
+    if (ctx.walkLog) {
+        Log(ctx.walkLog, "ray from (%.9g, %.9g, %.9g) along (%.9g, %.9g, %.9g), box t in [%.9g, %.9g]",
+            o.x, o.y, o.z, d.x, d.y, d.z, tStart, tEnd);
+        Log(ctx.walkLog, "  initial list: extents containing (%.9g, %.9g, %.9g)", s.x, s.y, s.z);
+    }
     bool done = false;
     locator_->ForEachContaining(s, tolS, [&](uint32_t id) {
         if (done) return;
@@ -216,6 +235,11 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
         const float pu = o[u] + t * d[u], pv = o[v] + t * d[v];
         const float e = tolerance(t);
         const CellGrid& g = slice.grid;
+        if (ctx.walkLog) {
+            Log(ctx.walkLog, "  slice %c[%u] at %c=%.9g, t=%.9g, point (%c=%.9g, %c=%.9g), %zu faces",
+                kAxisName[a], k, kAxisName[a], slice.position, t, kAxisName[u], pu, kAxisName[v],
+                pv, slice.entries.size());
+        }
         if (!slice.ids.empty() && pu + e >= g.u0 && pv + e >= g.v0 &&
             pu - e <= g.u0 + float(g.nu) * g.du && pv - e <= g.v0 + float(g.nv) * g.dv) {
             uint32_t i0, i1, j0, j1;
@@ -224,12 +248,19 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
             for (uint32_t j = j0; j <= j1; ++j) {
                 for (uint32_t i = i0; i <= i1; ++i) {
                     const size_t c = size_t(j) * g.nu + i;
+                    if (ctx.walkLog) {
+                        Log(ctx.walkLog, "    cell (%u, %u) of %ux%u: %u objects", i, j, g.nu, g.nv,
+                            slice.cellStart[c + 1] - slice.cellStart[c]);
+                    }
                     for (uint32_t q = slice.cellStart[c]; q < slice.cellStart[c + 1]; ++q) {
                         // The face itself, not just its cells: a crossing outside the face
                         // (beyond the tolerance) does not enter the extent there.
                         const SliceEntry& f = slice.entries[slice.entryOf[q]];
                         if (pu + e < f.u0 || pu - e > f.u1 || pv + e < f.v0 || pv - e > f.v1) {
                             ++ctx.counters.rejectedByFace;
+                            if (ctx.walkLog) {
+                                Log(ctx.walkLog, "    %u: the crossing misses its face", f.primId);
+                            }
                             continue;
                         }
                         if (test(slice.ids[q]) && kAnyHit) return;
@@ -266,6 +297,10 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                 }
                 if (!(tExit > t)) continue;  // nothing to skip
                 ++ctx.counters.blankJumps;
+                if (ctx.walkLog) {
+                    Log(ctx.walkLog, "    blank box %u entered: jump to t=%.9g", slice.blankIds[q],
+                        tExit);
+                }
                 // Every axis resumes at its first slice inside the box range whose crossing
                 // is not before the exit (less the tolerance): the skipped crossings all lie
                 // inside the box.
@@ -357,6 +392,10 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                     if (lo > 0) {
                         const int64_t target = int64_t(k) + dir * (lo + 1);
                         ctx.counters.skippedSlices += uint64_t(lo);
+                        if (ctx.walkLog) {
+                            Log(ctx.walkLog, "    column (%u, %u) empty for the next %lld %c slices",
+                                i0, j0, (long long)lo, kAxisName[a]);
+                        }
                         if (target >= 0 && target < n) {
                             next[a] = uint32_t(target);
                             tNext[a] = (pos[size_t(target)] - o[a]) * inv[a];
@@ -391,6 +430,13 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
 Hit SetTracer::Intersect(const Ray& ray, TraceContext& ctx) const {
     Hit best;
     Trace<false>(ray, ctx, best);
+    if (ctx.walkLog) {
+        if (best.Valid()) {
+            Log(ctx.walkLog, "nearest hit: primitive %d at t=%.9g", best.primId, best.t);
+        } else {
+            Log(ctx.walkLog, "no hit");
+        }
+    }
     return best;
 }
 

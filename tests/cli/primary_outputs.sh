@@ -33,4 +33,9 @@ assert abs(a["filter_ratio"] * i["attempted"] - n * a["rays"]["total"]) <= 1e-6 
 PY
     rm -f oct.* cls.*
 done
+# --trace-pixel prints SET's walk of one ray and checks it against brute force.
+expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300
+grep -q "slice " out.txt || fail "trace-pixel shows no slices"
+grep -q "brute force: the same hit" out.txt || fail "trace-pixel: SET and brute force differ"
+expect_exit 2 "trace-pixel outside" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --trace-pixel 9999,1
 finish
