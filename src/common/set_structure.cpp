@@ -79,18 +79,6 @@ CellGrid MakeGrid(float u0, float u1, float v0, float v1, uint32_t nu, uint32_t 
 
 }  // namespace
 
-void CellGrid::RangeU(float lo, float hi, uint32_t& i0, uint32_t& i1) const {
-    const float a = std::floor((lo - u0) * invDu), b = std::floor((hi - u0) * invDu);
-    i0 = uint32_t(std::clamp(a, 0.0f, float(nu - 1)));
-    i1 = uint32_t(std::clamp(b, 0.0f, float(nu - 1)));
-}
-
-void CellGrid::RangeV(float lo, float hi, uint32_t& j0, uint32_t& j1) const {
-    const float a = std::floor((lo - v0) * invDv), b = std::floor((hi - v0) * invDv);
-    j0 = uint32_t(std::clamp(a, 0.0f, float(nv - 1)));
-    j1 = uint32_t(std::clamp(b, 0.0f, float(nv - 1)));
-}
-
 void SliceIndex::Build(const std::vector<float>& positions, float lo, float hi,
                        size_t maxBuckets) {
     const size_t n = std::max<size_t>(1, std::min(maxBuckets, 2 * positions.size() + 1));

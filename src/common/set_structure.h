@@ -4,6 +4,7 @@
 // one by one (incremental insertion, 5.9.1) and later spread over auxiliary units.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -44,9 +45,22 @@ struct CellGrid {
     float invDu = 1, invDv = 1;  // 1 / cell size
     uint32_t nu = 1, nv = 1;
     size_t NumCells() const { return size_t(nu) * size_t(nv); }
-    // The clamped index range of cells overlapping [lo, hi] along u (or v).
-    void RangeU(float lo, float hi, uint32_t& i0, uint32_t& i1) const;
-    void RangeV(float lo, float hi, uint32_t& j0, uint32_t& j1) const;
+    // The clamped index range of cells overlapping [lo, hi] along u (or v). Inline: the walk
+    // calls these at every slice it crosses.
+    void RangeU(float lo, float hi, uint32_t& i0, uint32_t& i1) const {
+        Range(lo, hi, u0, invDu, nu, i0, i1);
+    }
+    void RangeV(float lo, float hi, uint32_t& j0, uint32_t& j1) const {
+        Range(lo, hi, v0, invDv, nv, j0, j1);
+    }
+    static void Range(float lo, float hi, float origin, float inv, uint32_t n, uint32_t& i0,
+                      uint32_t& i1) {
+        const float last = float(n - 1);
+        const float a = std::floor((lo - origin) * inv), b = std::floor((hi - origin) * inv);
+        // Written so that NaN clamps to 0 as std::clamp would not promise.
+        i0 = a > 0.0f ? uint32_t(a < last ? a : last) : 0u;
+        i1 = b > 0.0f ? uint32_t(b < last ? b : last) : 0u;
+    }
 };
 
 // An object on a slice: the face of its extent lying on the slice (or the section of a
