@@ -9,10 +9,10 @@
 // (7.12) for doubled cell counts, iAtt / iAvd worked out by hand on a three-object scene, and
 // tracing after incremental insertion (5.9.1).
 //
-// About 1.0e6 distinct random rays per run over the SetExact* tests, most of them on scenes
-// of 1 to 60 primitives, where after the first 1000 (which every configuration traces) each
-// ray is traced by 3 of the 20 configurations in turn; larger scenes trace every ray with
-// every configuration.
+// About 1.2e6 distinct random rays per run over the SetExact* tests (5.8e6 ray-configuration
+// pairs, each by Intersect and Occluded), most of them on scenes of 1 to 60 primitives, where
+// after the first 1000 (which every configuration traces) each ray is traced by 3 of the 20
+// configurations in turn; larger scenes trace every ray with every configuration.
 #include "set_tracer.h"
 
 #include <gtest/gtest.h>
@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>
@@ -358,18 +357,14 @@ struct Reference {
     size_t nEdges = 0;
 };
 
-size_t gRays = 0, gPairs = 0;
-struct Env : ::testing::Environment { void TearDown() override { std::fprintf(stderr, "TOTAL distinct rays %zu, ray-config traces %zu\n", gRays, gPairs); } };
-::testing::Environment* const kEnv = ::testing::AddGlobalTestEnvironment(new Env);
 Reference BruteForce(const Scene& scene, std::vector<Ray> rays, size_t maxEdgeRays = 400) {
-    gRays += rays.size();
     const Classical reference(scene);
     TraceContext ctx(scene.NumPrims());
     Reference r;
     std::vector<Hit> hits = testutil::TraceNearest(reference, rays, ctx);
     std::vector<Ray> edges = IntervalEdgeRays(rays, hits, maxEdgeRays);
     const std::vector<Hit> edgeHits = testutil::TraceNearest(reference, edges, ctx);
-    r.nEdges = edges.size(); gRays += edges.size();
+    r.nEdges = edges.size();
     r.rays = std::move(edges);
     r.rays.insert(r.rays.end(), rays.begin(), rays.end());
     r.nearest = edgeHits;
@@ -401,7 +396,7 @@ size_t ExpectMatchesBruteForce(const Scene& scene, std::vector<Ray> rays,
             expected.push_back(ref.nearest[i]);
             occluded.push_back(ref.occluded[i]);
         }
-        ExpectTracerMatches(set, mine, expected, occluded); gPairs += mine.size();
+        ExpectTracerMatches(set, mine, expected, occluded);
         if (::testing::Test::HasFailure()) break;
     }
     return ref.rays.size();
@@ -1002,8 +997,8 @@ TEST(SetSpdVendored, HitMapsAndRandomRays) {
 //   crossing. SetTheorem4.DISABLED_ObjectsEncounteredPerRayNeverIncrease states the theorem
 //   for iAtt + iAvd and fails; it needs an entry to be met at most once per crossing.
 
-// A power of the point tolerance the tracer uses around a crossing point: kPointRel = 1e-6 of
-// (|origin| + |t| + scale); four times that, to be safe, for the straddle check below.
+// The point tolerance the tracer uses around a crossing point is kPointRel = 1e-6 of
+// (|origin| + |t| + scale); the straddle check below takes four times that, to be safe.
 constexpr float kStraddleRel = 4e-6f;
 
 struct RayCounts {
