@@ -101,6 +101,18 @@ void ExtentLocator::ForEachContaining(const Vec3& p, float tol, F&& f) const {
                 for (uint32_t k = binStart_[bin]; k < binStart_[bin + 1]; ++k) {
                     const uint32_t id = ids_[k];
                     const Aabb& b = extents_[id];
+                    if (lo[0] != hi[0] || lo[1] != hi[1] || lo[2] != hi[2]) {
+                        // An extent in several looked-up bins is reported from the first of
+                        // them only (the reference-bin rule), so it counts once.
+                        const uint32_t here[3] = {x, y, z};
+                        bool first = true;
+                        for (int a = 0; a < 3 && first; ++a) {
+                            const float f0 = std::floor((b.lo[a] - box_.lo[a]) * inv_[a]);
+                            const uint32_t b0 = uint32_t(std::clamp(f0, 0.0f, float(n_[a] - 1)));
+                            first = here[a] == std::max(lo[a], b0);
+                        }
+                        if (!first) continue;
+                    }
                     if (p.x >= b.lo.x - tol && p.x <= b.hi.x + tol && p.y >= b.lo.y - tol &&
                         p.y <= b.hi.y + tol && p.z >= b.lo.z - tol && p.z <= b.hi.z + tol) {
                         f(id);
@@ -245,6 +257,7 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
             uint32_t i0, i1, j0, j1;
             g.RangeU(pu - e, pu + e, i0, i1);
             g.RangeV(pv - e, pv + e, j0, j1);
+            const bool multiCell = i0 != i1 || j0 != j1;
             for (uint32_t j = j0; j <= j1; ++j) {
                 for (uint32_t i = i0; i <= i1; ++i) {
                     const size_t c = size_t(j) * g.nu + i;
@@ -256,6 +269,14 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                         // The face itself, not just its cells: a crossing outside the face
                         // (beyond the tolerance) does not enter the extent there.
                         const SliceEntry& f = slice.entries[slice.entryOf[q]];
+                        if (multiCell) {
+                            // A face listed in several of the looked-up cells is met once:
+                            // in the first of them (the reference-cell rule).
+                            uint32_t fi0, fi1, fj0, fj1;
+                            g.RangeU(f.u0, f.u1, fi0, fi1);
+                            g.RangeV(f.v0, f.v1, fj0, fj1);
+                            if (i != std::max(i0, fi0) || j != std::max(j0, fj0)) continue;
+                        }
                         if (pu + e < f.u0 || pu - e > f.u1 || pv + e < f.v0 || pv - e > f.v1) {
                             ++ctx.counters.rejectedByFace;
                             if (ctx.walkLog) {

@@ -987,15 +987,15 @@ TEST(SetSpdVendored, HitMapsAndRandomRays) {
 // - iAtt (attempted, distinct objects tested) per ray: never larger with 2N. Since the face
 //   check (a listed object is tested only if the crossing point lies on its face, within
 //   the tolerance) it is even equal for every N.
-// - iAtt + iAvd per ray (objects encountered, as the statistics count them) DOES increase,
-//   per ray and in total: the lookup takes every cell within the point tolerance e of the
-//   crossing point, and an object listed in two (or four) of those cells is met once per
-//   cell, a test and then mailbox avoids. A crossing within e of a 2N cell boundary that is
-//   not an N cell boundary meets such an object once with N and up to four times with 2N.
-//   The same goes for the entries looked at (attempted + avoided + rejected by the face
-//   check): fewer in total with 2N, but more on some rays, only ever on rays with such a
-//   crossing. SetTheorem4.DISABLED_ObjectsEncounteredPerRayNeverIncrease states the theorem
-//   for iAtt + iAvd and fails; it needs an entry to be met at most once per crossing.
+// - iAtt + iAvd per ray (objects encountered, as the statistics count them): never larger
+//   with 2N either. The lookup takes every cell within the point tolerance e of the crossing
+//   point, but a face listed in several of those cells is met only in the first of them (the
+//   reference-cell rule), so the faces met at a crossing are those whose cells overlap the
+//   tolerance window; the 2N cells overlapping it lie in N cells overlapping it, so the set
+//   can only shrink, crossing by crossing. (Without the rule a crossing near a 2N boundary
+//   met a face once per cell: up to four times with 2N, once with N.)
+//   SetTheorem4.ObjectsEncounteredPerRayNeverIncrease checks it; StraddlesAFineBoundary
+//   below remains for the looser check of the entries looked at.
 
 // The point tolerance the tracer uses around a crossing point is kPointRel = 1e-6 of
 // (|origin| + |t| + scale); the straddle check below takes four times that, to be safe.
@@ -1150,7 +1150,7 @@ TEST(SetTheorem4, ObjectsTestedPerRayNeverIncreaseWhenCellsDouble) {
 // (a hit at t = 4) meet the sphere twice with 1 x 1 cells (the Initial_List, since the ray
 // enters the box within the tolerance of the sphere's face, then the slice x = -1 - d) and
 // five times with 2 x 2 (the crossing (0, 0) is the corner of four cells, each listing it).
-TEST(SetTheorem4, DISABLED_ObjectsEncounteredPerRayNeverIncrease) {
+TEST(SetTheorem4, ObjectsEncounteredPerRayNeverIncrease) {
     const Scene sphere = UnitSphereScene(0, DVec3(0.0), 1.0, 0);
     const std::vector<Ray> ray = {Theorem4MinimalRay()};
     EXPECT_LE(CountPerRay(sphere, ray, 2, false).encountered[0],
@@ -1284,18 +1284,18 @@ TEST(SetHandCounted, AttemptedAndAvoided) {
     //    of 4 x 2 (u = x in cells of 1.5 from -3, v = y in cells of 1 from -1), which lists
     //    A only: avoided 1. No slice is left.
     // iAtt 1, iAvd 1, a miss.
-    // The same ray from (-2, 0.5, 0) meets A once more: the Initial_List's locator has
-    // 4 x 2 x 2 bins (about one per object: a bin side of cbrt(24 / 3) = 2, and
-    // ceil(6.00004 / 2) = 4 along x), so a bin boundary lies at z = 0, the tolerance box
-    // around the origin spans both bins, and each reports A: a test, then a mailbox avoid.
-    // iAtt 1, iAvd 2.
+    // The same ray from (-2, 0.5, 0) gives the same counts although the Initial_List's
+    // locator has 4 x 2 x 2 bins (about one per object: a bin side of cbrt(24 / 3) = 2, and
+    // ceil(6.00004 / 2) = 4 along x), so a bin boundary lies at z = 0 and the tolerance box
+    // around the origin spans both bins: the locator reports A from the first of them only.
+    // iAtt 1, iAvd 1.
     for (const float z : {0.3f, 0.0f}) {
         const Ray r{Vec3(-2.0f, 0.5f, z), Vec3(0, 0, 1), Interval{}};
         EXPECT_FALSE(reference.Intersect(r, refCtx).Valid());
         const HandCount c = TraceCounted(scene, grid4x2, r, false);
         EXPECT_FALSE(c.hit.Valid());
         EXPECT_EQ(c.attempted, 1u) << "z " << z;
-        EXPECT_EQ(c.avoided, z == 0.0f ? 2u : 1u) << "z " << z;
+        EXPECT_EQ(c.avoided, 1u) << "z " << z;
         EXPECT_EQ(c.rejected, 0u) << "z " << z;
     }
     // With the column skip, the same tests are made (it skips only crossings with nothing
