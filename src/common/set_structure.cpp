@@ -393,6 +393,8 @@ void SetStructure::MarkBlankVolumes() {
         for (Slice& s : slices_[a]) {
             s.blankStart.clear();
             s.blankIds.clear();
+            s.blankStartDown.clear();
+            s.blankIdsDown.clear();
         }
     }
     if (positions_[0].size() < 2 || positions_[1].size() < 2 || positions_[2].size() < 2) return;
@@ -411,6 +413,7 @@ void SetStructure::MarkBlankVolumes() {
     struct Face {
         float u0, u1, v0, v1;
         uint32_t box;
+        bool up;  // the box's lower face: entered by rays going up the axis
     };
     std::vector<std::vector<Face>> perSlice[3];
     for (int a = 0; a < 3; ++a) perSlice[a].resize(slices_[a].size());
@@ -418,9 +421,10 @@ void SetStructure::MarkBlankVolumes() {
         const BlankBox& b = blank_[bi];
         for (int a = 0; a < 3; ++a) {
             const int u = AxisU(a), v = AxisV(a);
-            const Face f{positions_[u][b.lo[u]], positions_[u][b.hi[u]], positions_[v][b.lo[v]],
-                         positions_[v][b.hi[v]], bi};
+            Face f{positions_[u][b.lo[u]], positions_[u][b.hi[u]], positions_[v][b.lo[v]],
+                   positions_[v][b.hi[v]], bi, true};
             perSlice[a][b.lo[a]].push_back(f);
+            f.up = false;
             perSlice[a][b.hi[a]].push_back(f);
         }
     }
@@ -441,25 +445,31 @@ void SetStructure::MarkBlankVolumes() {
                 double(options_.maxCellsPerAxis)));
             s.blankGrid = MakeGrid(u0, u1, v0, v1, n, n);
             const CellGrid& g = s.blankGrid;
-            s.blankStart.assign(g.NumCells() + 1, 0);
-            for (int pass = 0; pass < 2; ++pass) {
-                std::vector<uint32_t> fill;
-                if (pass == 1) {
-                    for (size_t c = 0; c < g.NumCells(); ++c) s.blankStart[c + 1] += s.blankStart[c];
-                    s.blankIds.assign(s.blankStart[g.NumCells()], 0);
-                    fill.assign(s.blankStart.begin(), s.blankStart.end() - 1);
-                }
-                for (const Face& f : faces) {
-                    uint32_t i0, i1, j0, j1;
-                    g.RangeU(f.u0, f.u1, i0, i1);
-                    g.RangeV(f.v0, f.v1, j0, j1);
-                    for (uint32_t j = j0; j <= j1; ++j) {
-                        for (uint32_t i = i0; i <= i1; ++i) {
-                            const size_t c = size_t(j) * g.nu + i;
-                            if (pass == 0) {
-                                ++s.blankStart[c + 1];
-                            } else {
-                                s.blankIds[fill[c]++] = f.box;
+            // One list per side, so a ray looks only at the faces it can enter.
+            for (int side = 0; side < 2; ++side) {
+                std::vector<uint32_t>& start = side == 0 ? s.blankStart : s.blankStartDown;
+                std::vector<uint32_t>& ids = side == 0 ? s.blankIds : s.blankIdsDown;
+                start.assign(g.NumCells() + 1, 0);
+                for (int pass = 0; pass < 2; ++pass) {
+                    std::vector<uint32_t> fill;
+                    if (pass == 1) {
+                        for (size_t c = 0; c < g.NumCells(); ++c) start[c + 1] += start[c];
+                        ids.assign(start[g.NumCells()], 0);
+                        fill.assign(start.begin(), start.end() - 1);
+                    }
+                    for (const Face& f : faces) {
+                        if (f.up != (side == 0)) continue;
+                        uint32_t i0, i1, j0, j1;
+                        g.RangeU(f.u0, f.u1, i0, i1);
+                        g.RangeV(f.v0, f.v1, j0, j1);
+                        for (uint32_t j = j0; j <= j1; ++j) {
+                            for (uint32_t i = i0; i <= i1; ++i) {
+                                const size_t c = size_t(j) * g.nu + i;
+                                if (pass == 0) {
+                                    ++start[c + 1];
+                                } else {
+                                    ids[fill[c]++] = f.box;
+                                }
                             }
                         }
                     }
@@ -564,7 +574,9 @@ void SetStructure::UpdateStats() {
     stats_.blankBoxes = blank_.size();
     stats_.blankMarks = 0;
     for (int a = 0; a < 3; ++a) {
-        for (const Slice& s : slices_[a]) stats_.blankMarks += s.blankIds.size();
+        for (const Slice& s : slices_[a]) {
+            stats_.blankMarks += s.blankIds.size() + s.blankIdsDown.size();
+        }
     }
     stats_.bytes = Bytes();
 }

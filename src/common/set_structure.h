@@ -85,13 +85,16 @@ struct Slice {
     // indices into SetStructure's blank boxes. Empty when the bypass is off.
     // They have a grid of their own, sized to their number, so a lookup meets few of them.
     CellGrid blankGrid;
-    std::vector<uint32_t> blankStart;
+    std::vector<uint32_t> blankStart;  // boxes whose lower face is here (entered going up)
     std::vector<uint32_t> blankIds;
+    std::vector<uint32_t> blankStartDown;  // boxes whose upper face is here
+    std::vector<uint32_t> blankIdsDown;
 
     size_t Bytes() const {
         return sizeof(Slice) + entries.size() * sizeof(SliceEntry) +
                cellStart.size() * sizeof(uint32_t) + 2 * ids.size() * sizeof(uint32_t) +
-               marks.size() + (blankStart.size() + blankIds.size()) * sizeof(uint32_t);
+               marks.size() + (blankStart.size() + blankIds.size() + blankStartDown.size() +
+                               blankIdsDown.size()) * sizeof(uint32_t);
     }
 };
 

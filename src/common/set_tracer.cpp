@@ -293,16 +293,18 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
         // the ray leaves it. Only when the crossing point is inside the face by more than the
         // tolerance, so the skipped part of the ray is surely inside the box.
         const CellGrid& bg = slice.blankGrid;
-        if (!slice.blankStart.empty() && pu > bg.u0 && pv > bg.v0 &&
+        const bool up = d[a] > 0.0f;
+        const std::vector<uint32_t>& blankStart = up ? slice.blankStart : slice.blankStartDown;
+        const std::vector<uint32_t>& blankIds = up ? slice.blankIds : slice.blankIdsDown;
+        if (!blankStart.empty() && pu > bg.u0 && pv > bg.v0 &&
             pu < bg.u0 + float(bg.nu) * bg.du && pv < bg.v0 + float(bg.nv) * bg.dv) {
             uint32_t i0, i1, j0, j1;
             bg.RangeU(pu, pu, i0, i1);
             bg.RangeV(pv, pv, j0, j1);
             const size_t c = size_t(j0) * bg.nu + i0;
             bool jumped = false;
-            for (uint32_t q = slice.blankStart[c]; q < slice.blankStart[c + 1] && !jumped; ++q) {
-                const BlankBox& b = set_.BlankBoxes()[slice.blankIds[q]];
-                if ((d[a] > 0.0f ? b.lo[a] : b.hi[a]) != k) continue;  // not its entry face
+            for (uint32_t q = blankStart[c]; q < blankStart[c + 1] && !jumped; ++q) {
+                const BlankBox& b = set_.BlankBoxes()[blankIds[q]];
                 const std::vector<float>& posU = set_.Positions(u);
                 const std::vector<float>& posV = set_.Positions(v);
                 if (!(pu > posU[b.lo[u]] + e && pu < posU[b.hi[u]] - e &&
@@ -319,7 +321,7 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                 if (!(tExit > t)) continue;  // nothing to skip
                 ++ctx.counters.blankJumps;
                 if (ctx.walkLog) {
-                    Log(ctx.walkLog, "    blank box %u entered: jump to t=%.9g", slice.blankIds[q],
+                    Log(ctx.walkLog, "    blank box %u entered: jump to t=%.9g", blankIds[q],
                         tExit);
                 }
                 // Every axis resumes at its first slice inside the box range whose crossing
