@@ -45,13 +45,16 @@ Aabb RawBounds(const Scene& scene, uint32_t id) {
     return b;
 }
 
-// The smallest non-zero gap between sorted values (5.6.1.2 step 4); 0 when there is none.
-float MinSpacing(std::vector<float>& values) {
+// The smallest gap between sorted values (5.6.1.2 step 4) larger than `ignoreBelow`; 0 when
+// there is none. Gaps up to `ignoreBelow` are the same coordinate seen through two faces moved
+// outward in opposite directions (one object's upper face, another's lower face), not a
+// feature the cells should resolve.
+float MinSpacing(std::vector<float>& values, float ignoreBelow = 0.0f) {
     std::sort(values.begin(), values.end());
     float best = 0.0f;
     for (size_t i = 1; i < values.size(); ++i) {
         const float d = values[i] - values[i - 1];
-        if (d > 0.0f && (best == 0.0f || d < best)) best = d;
+        if (d > ignoreBelow && (best == 0.0f || d < best)) best = d;
     }
     return best;
 }
@@ -514,9 +517,12 @@ void SetStructure::BuildSliceCells(Slice& s) const {
                 u0 = u1 = box_.lo[u];
                 v0 = v1 = box_.lo[v];
             }
+            // Twice the outward move of a face at the scene's scale, plus the coordinates'.
+            const float ignore = 4.0f * kFaceRel * (scale_ + std::max(std::abs(u0), std::abs(u1)) +
+                                                    std::max(std::abs(v0), std::abs(v1)));
             s.grid = MakeGrid(u0, u1, v0, v1,
-                              CellsFor(u1 - u0, MinSpacing(us), options_.maxCellsPerAxis),
-                              CellsFor(v1 - v0, MinSpacing(vs), options_.maxCellsPerAxis));
+                              CellsFor(u1 - u0, MinSpacing(us, ignore), options_.maxCellsPerAxis),
+                              CellsFor(v1 - v0, MinSpacing(vs, ignore), options_.maxCellsPerAxis));
             break;
         }
     }

@@ -206,30 +206,27 @@ TEST(SetStructureHandScene, FixedAndVaryingSizing) {
     }
     {
         // kVarying: a slice's grid covers the union of its faces, with cells of the smallest
-        // non-zero gap between the faces' (inflated) u and v bounds, at most 64 per axis.
+        // gap between the faces' (inflated) u and v bounds that is larger than twice the faces'
+        // outward move (ignore = 4 * 2e-6 * (scale + max |u| + max |v|)): smaller gaps are one
+        // coordinate seen through an upper and a lower face. At most 64 cells per axis.
         // x slices: one face each, gap = its side: 1 x 1 cell, 6 cells.
         // y = -1 - d and 1 + d: A and B. u = z: both [-1 - d, 1 + d]: 1 cell. v = x: bounds
         //   -3 - d(3), -1 + d(1), 1 - d(1), 3 + d(3); gaps 2 + 3.2e-5, 2 - 2.8e-5, ...: the
         //   smallest is 2 - 2.8e-5, and ceil((6 + 3.6e-5) / (2 - 2.8e-5)) = ceil(3.00006) =
         //   4 cells of 1.5: A v = 0, 1, B v = 2, 3, full. 4 cells each.
         // y = -+d(0): C alone: 1 cell each. y: 4 + 4 + 1 + 1 = 10 cells.
-        // z = -1 - d and 1 + d: A, B, C. u = x bounds -3 - d(3), -1 - d(1) (C), -1 + d(1)
-        //   (A), 1 - d(1) (B), 1 + d(1) (C), 3 + d(3): the smallest gap is 2 d(1) = 2.8e-5,
-        //   where A's and C's raw bounds coincide at x = -1; v = y bounds -1 - d, -d(0),
-        //   +d(0), 1 + d: smallest gap 2 d(0) = 2.4e-5. Both far below side / 64: 64 x 64 =
-        //   4096 cells per slice.
-        //   Marked: u cells of 6/64 = 0.09375: A x in [-3, -1] gives i = 0..21
-        //   ((2 + 3.2e-5) / 0.09375 = 21.33), B i = 42..63, full columns: 44 x 64 = 2816. C:
-        //   x in [-1, 1] gives i = 21..42, y in [-1.2e-5, 1.2e-5] gives j = 31, 32 (cells of
-        //   2/64 = 0.03125 meet at y = 0): 22 x 2 cells, of which columns 22..41 (40 cells)
-        //   are new. 2856 marked, 1240 empty, per slice.
-        // Total 6 + 10 + 8192 = 8208 cells, 2480 empty.
-        // (With the raw coordinates, as the dissertation's procedure reads, the z slices would
-        // get gaps 2 and 1 and 3 x 2 cells: the inflation turns a shared coordinate into a
-        // 2.8e-5 gap and drives kVarying to its 64 x 64 bound.)
+        // z = -1 - d and 1 + d: A, B, C; ignore = 8e-6 * (6 + 3 + 1) = 8e-5. u = x bounds
+        //   -3 - d(3), -1 - d(1) (C), -1 + d(1) (A), 1 - d(1) (B), 1 + d(1) (C), 3 + d(3):
+        //   the gaps of 2 d(1) = 2.8e-5 (A's and C's raw bounds coincide at x = -1) are
+        //   ignored, the smallest left is 2 - 2.8e-5: 4 cells of 1.5. v = y bounds -1 - d,
+        //   -d(0), +d(0), 1 + d: 2 d(0) = 2.4e-5 ignored, the smallest left 1 - 2.6e-5:
+        //   ceil((2 + 2.8e-5) / (1 - 2.6e-5)) = 3 cells. 4 x 3 = 12 cells per slice, 24.
+        //   A fills u = 0, 1 and B u = 2, 3 over all v: full.
+        // Total 6 + 10 + 24 = 40 cells, none empty. (Without the ignore rule the 2.8e-5 gaps
+        // drove the z slices to the 64 x 64 bound: 8208 cells, 2480 empty.)
         const SetStats& st = SetStructure(scene, SizedOptions(CellSizing::kVarying)).Stats();
-        EXPECT_EQ(st.cells, 8208u);
-        EXPECT_EQ(st.emptyCells, 2480u);
+        EXPECT_EQ(st.cells, 40u);
+        EXPECT_EQ(st.emptyCells, 0u);
     }
 }
 
