@@ -48,7 +48,8 @@ struct TraceContext {
     std::string* walkLog = nullptr;
 
     explicit TraceContext(size_t nPrims = 0) : mailbox(nPrims, 0) {}
-    // Starts a new ray for mailboxing; clears the stamps when the counter wraps.
+    // Starts a new ray for mailboxing; clears the stamps when the counter wraps. Called by the
+    // accelerator that mailboxes, once per query.
     void NextRay() {
         if (++stamp == 0) {
             std::fill(mailbox.begin(), mailbox.end(), 0u);

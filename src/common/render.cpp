@@ -85,7 +85,6 @@ Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, TraceContext& ctx,
         const float nl = glm::dot(n, l);
         if (nl <= 0.0f) continue;
         Ray shadow{start, l, Interval{0.0f, dist}};
-        ctx.NextRay();
         const bool blocked = accel_.Occluded(shadow, ctx);
         stats.shadow += ctx.counters;  // the counters were cleared after the eye ray
         ctx.counters = TraceCounters{};
@@ -103,7 +102,6 @@ void Renderer::TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx,
     const int w = frame_.GridWidth();
     for (int i = 0; i < w; ++i) {
         const Ray ray = GridRay(i, row);
-        ctx.NextRay();
         const Hit hit = accel_.Intersect(ray, ctx);
         const size_t k = size_t(row) * size_t(w) + size_t(i);
         buffers.ids[k] = hit.primId;

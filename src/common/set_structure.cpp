@@ -176,7 +176,7 @@ Aabb SetStructure::ExtentOf(uint32_t id) const {
 
 void SetStructure::AddPrimitiveEntries(uint32_t id,
                                        std::vector<std::pair<float, SliceEntry>> perAxis[3]) {
-    const Aabb f = ExtentOf(id);
+    const Aabb& f = extents_[id];
     // Cubical extent (5.4.2): the six faces of the box, each on the slice at its coordinate.
     for (int a = 0; a < 3; ++a) {
         const int u = AxisU(a), v = AxisV(a);
@@ -205,6 +205,8 @@ void SetStructure::Insert(const std::vector<uint32_t>& requested) {
     std::merge(insertedIds_.begin(), insertedIds_.end(), primIds.begin(), primIds.end(),
                std::back_inserter(merged));
     insertedIds_ = std::move(merged);
+    extents_.resize(scene_.NumPrims());
+    for (uint32_t id : primIds) extents_[id] = ExtentOf(id);
     std::vector<std::pair<float, SliceEntry>> perAxis[3];
     for (uint32_t id : primIds) AddPrimitiveEntries(id, perAxis);
 
@@ -305,7 +307,7 @@ void SetStructure::BuildEmptySkips() {
 }
 
 void SetStructure::FindBlank(const uint32_t rootLo[3], const uint32_t rootHi[3],
-                             const std::vector<uint32_t>& rootIds, int) {
+                             const std::vector<uint32_t>& rootIds) {
     // Breadth first, so that a node budget, when it runs out, leaves the tree equally deep
     // everywhere rather than deep in one corner.
     struct Node {
@@ -333,7 +335,7 @@ void SetStructure::FindBlank(const uint32_t rootLo[3], const uint32_t rootHi[3],
             std::vector<uint32_t> inside;
             bool contained = false;
             for (uint32_t id : node.ids) {
-                const Aabb& x = extentCache_[id];
+                const Aabb& x = extents_[id];
                 if (x.lo.x < cube.hi.x && x.hi.x > cube.lo.x && x.lo.y < cube.hi.y &&
                     x.hi.y > cube.lo.y && x.lo.z < cube.hi.z && x.hi.z > cube.lo.z) {
                     // Step 4.1: a cube inside one extent is occupied through and through.
@@ -402,15 +404,11 @@ void SetStructure::MarkBlankVolumes() {
     }
     if (positions_[0].size() < 2 || positions_[1].size() < 2 || positions_[2].size() < 2) return;
     const std::vector<uint32_t>& ids = insertedIds_;
-    extentCache_.assign(scene_.NumPrims(), Aabb{});
-    for (uint32_t id : ids) extentCache_[id] = ExtentOf(id);
     blankNodesLeft_ = options_.blankNodesPerObject * ids.size() + 4096;
     uint32_t lo[3] = {0, 0, 0};
     uint32_t hi[3] = {uint32_t(positions_[0].size() - 1), uint32_t(positions_[1].size() - 1),
                       uint32_t(positions_[2].size() - 1)};
-    FindBlank(lo, hi, ids, 0);
-    extentCache_.clear();
-    extentCache_.shrink_to_fit();
+    FindBlank(lo, hi, ids);
 
     // Step 5: mark the cells of each blank box's six faces with a pointer to the box.
     struct Face {
@@ -587,14 +585,8 @@ void SetStructure::UpdateStats() {
     stats_.bytes = Bytes();
 }
 
-size_t SetStructure::GlobalIndex(int axis, uint32_t k) const {
-    size_t g = k;
-    for (int a = 0; a < axis; ++a) g += positions_[a].size();
-    return g;
-}
-
 size_t SetStructure::Bytes() const {
-    size_t b = 0;
+    size_t b = extents_.size() * sizeof(Aabb);
     for (int a = 0; a < 3; ++a) {
         b += positions_[a].size() * sizeof(float) + index_[a].Bytes() + columns_[a].Bytes() +
              blank_.size() * sizeof(BlankBox);

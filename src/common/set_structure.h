@@ -107,7 +107,6 @@ public:
     // The first slice index k with positions[k] >= x (positions.size() if none).
     uint32_t FirstAtOrAbove(const std::vector<float>& positions, float x, uint64_t& steps) const;
     size_t Bytes() const { return first_.size() * sizeof(uint32_t); }
-    size_t NumBuckets() const { return first_.size(); }
 
 private:
     float lo_ = 0, invWidth_ = 1;
@@ -163,8 +162,6 @@ public:
     size_t NumSlices(int axis) const { return positions_[axis].size(); }
     const std::vector<float>& Positions(int axis) const { return positions_[axis]; }
     const Slice& GetSlice(int axis, uint32_t k) const { return slices_[axis][k]; }
-    // Index in the one sequence x, then y, then z (the order slices are dealt to AUs).
-    size_t GlobalIndex(int axis, uint32_t k) const;
     size_t NumSlicesTotal() const { return NumSlices(0) + NumSlices(1) + NumSlices(2); }
     const SliceIndex& Index(int axis) const { return index_[axis]; }
     const std::vector<BlankBox>& BlankBoxes() const { return blank_; }
@@ -178,6 +175,8 @@ public:
 
     // An object's extent as the slices see it: its bounds with every face moved outward.
     Aabb ExtentOf(uint32_t primId) const;
+    // ExtentOf of every inserted primitive, by id (empty boxes for the others).
+    const std::vector<Aabb>& Extents() const { return extents_; }
     float Scale() const { return scale_; }
 
     const SetStats& Stats() const { return stats_; }
@@ -196,8 +195,7 @@ private:
     // Mark_Blank_Volumes (5.5.3) over the whole structure; Insert calls it again, since new
     // slices change the indices of the boxes.
     void MarkBlankVolumes();
-    void FindBlank(const uint32_t lo[3], const uint32_t hi[3], const std::vector<uint32_t>& ids,
-                   int depth);
+    void FindBlank(const uint32_t lo[3], const uint32_t hi[3], const std::vector<uint32_t>& ids);
     void UpdateStats();
     float InflateLo(float x) const { return x - kFaceRel * (std::abs(x) + scale_); }
     float InflateHi(float x) const { return x + kFaceRel * (std::abs(x) + scale_); }
@@ -213,7 +211,7 @@ private:
     std::vector<BlankBox> blank_;
     ColumnIndex columns_[3];
     std::vector<uint32_t> insertedIds_;  // ascending
-    std::vector<Aabb> extentCache_;  // during MarkBlankVolumes only
+    std::vector<Aabb> extents_;          // by id
     size_t blankNodesLeft_ = 0;      // during MarkBlankVolumes only
     SetStats stats_;
 };

@@ -140,13 +140,11 @@ void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
 }
 
 void SetTracer::RebuildLocator() {
-    extents_.assign(scene_.NumPrims(), Aabb{});
-    for (uint32_t id : set_.InsertedIds()) extents_[id] = set_.ExtentOf(id);
-    locator_ = std::make_unique<ExtentLocator>(set_.InsertedIds(), extents_, set_.Box());
+    locator_ = std::make_unique<ExtentLocator>(set_.InsertedIds(), set_.Extents(), set_.Box());
 }
 
 size_t SetTracer::Bytes() const {
-    return set_.Bytes() + locator_->Bytes() + extents_.size() * sizeof(Aabb);
+    return set_.Bytes() + locator_->Bytes();
 }
 
 // Correctness (exactness against brute force). Let object O be hit at t_h in the ray's

@@ -53,7 +53,6 @@ private:
 
     const Scene& scene_;
     SetStructure set_;
-    std::vector<Aabb> extents_;  // each object's extent as the slices see it (inflated faces)
     std::unique_ptr<ExtentLocator> locator_;
 };
 
