@@ -130,7 +130,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
 
     const auto tBuild = Clock::now();
     RunReport report;
-    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, options, report.accelInfo);
+    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, options, report.structure);
     const double accelSeconds = Since(tBuild);
 
     if (options.tracePixel) {

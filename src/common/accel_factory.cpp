@@ -31,32 +31,30 @@ OctreeOptions ToOctreeOptions(const Options& o) {
 }  // namespace
 
 std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& options,
-                                             InfoList& info) {
+                                             StructureFacts& facts) {
     switch (options.accel) {
         case AccelKind::kClassical:
             return std::make_unique<Classical>(scene);
         case AccelKind::kOctree: {
             auto octree = std::make_unique<Octree>(scene, ToOctreeOptions(options));
             const OctreeStats& st = octree->Stats();
-            info.emplace_back("octree_nodes", std::to_string(st.nodes));
-            info.emplace_back("octree_leaves", std::to_string(st.leaves));
-            info.emplace_back("octree_empty_leaves", std::to_string(st.emptyLeaves));
-            info.emplace_back("octree_max_depth", std::to_string(st.maxDepth));
-            info.emplace_back("octree_references", std::to_string(st.refs));
+            facts.extra = {{"octree_nodes", st.nodes},
+                           {"octree_leaves", st.leaves},
+                           {"octree_empty_leaves", st.emptyLeaves},
+                           {"octree_max_depth", uint64_t(st.maxDepth)},
+                           {"octree_references", st.refs}};
             return octree;
         }
         case AccelKind::kSet: {
             auto set = std::make_unique<SetTracer>(scene, ToSetOptions(options));
             const SetStats& st = set->Structure().Stats();
-            info.emplace_back("set_slices_x", std::to_string(st.slices[0]));
-            info.emplace_back("set_slices_y", std::to_string(st.slices[1]));
-            info.emplace_back("set_slices_z", std::to_string(st.slices[2]));
-            info.emplace_back("set_duplicates_removed", std::to_string(st.duplicatesRemoved));
-            info.emplace_back("set_cells", std::to_string(st.cells));
-            info.emplace_back("set_empty_cells", std::to_string(st.emptyCells));
-            info.emplace_back("set_references", std::to_string(st.references));
-            info.emplace_back("set_blank_boxes", std::to_string(st.blankBoxes));
-            info.emplace_back("set_blank_marks", std::to_string(st.blankMarks));
+            for (int a = 0; a < 3; ++a) facts.slices[a] = st.slices[a];
+            facts.duplicatesRemoved = st.duplicatesRemoved;
+            facts.cells = st.cells;
+            facts.emptyCells = st.emptyCells;
+            facts.extra = {{"set_references", st.references},
+                           {"set_blank_boxes", st.blankBoxes},
+                           {"set_blank_marks", st.blankMarks}};
             return set;
         }
     }

@@ -13,10 +13,18 @@
 
 namespace setmpi {
 
-using InfoList = std::vector<std::pair<std::string, std::string>>;
+// What a structure reports of itself: the slice and cell counts of interface.md's statistics
+// (SET; zero for the others) and further named counts.
+struct StructureFacts {
+    uint64_t slices[3] = {0, 0, 0};
+    uint64_t duplicatesRemoved = 0;
+    uint64_t cells = 0;
+    uint64_t emptyCells = 0;
+    std::vector<std::pair<std::string, uint64_t>> extra;
+};
 
 std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& options,
-                                             InfoList& info);
+                                             StructureFacts& facts);
 
 // Bytes the accelerator is expected to need (an upper-ish estimate).
 size_t EstimateAcceleratorBytes(const Scene& scene, const Options& options);

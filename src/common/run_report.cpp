@@ -95,17 +95,18 @@ std::string StatsJson(const RunReport& r) {
     w.Field("hit_ratio_pct", 100.0 * Ratio(double(total.testHits), double(iTot)));
     w.Field("filter_ratio",
             Ratio(double(r.nPrimitiveIds) * double(nRays), double(total.attempted)));
-    w.Field("empty_cells_pct", 0.0);
+    const StructureFacts& st = r.structure;
+    w.Field("empty_cells_pct", 100.0 * Ratio(double(st.emptyCells), double(st.cells)));
     w.Key("slices").BeginObject();
-    w.Field("x", 0);
-    w.Field("y", 0);
-    w.Field("z", 0);
-    w.Field("duplicates_removed", 0);
+    w.Field("x", st.slices[0]);
+    w.Field("y", st.slices[1]);
+    w.Field("z", st.slices[2]);
+    w.Field("duplicates_removed", st.duplicatesRemoved);
     w.EndObject();
-    w.Field("cells", 0);
+    w.Field("cells", st.cells);
     w.Field("bytes", uint64_t(r.accelBytes));
     w.Key("structure").BeginObject();
-    for (const auto& [k, v] : r.accelInfo) w.Field(k, v);
+    for (const auto& [k, v] : st.extra) w.Field(k, v);
     w.EndObject();
     w.Key("time").BeginObject();
     w.Field("load_s", r.loadSeconds);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "accel_factory.h"
 #include "options.h"
 #include "render.h"
 #include "scene.h"
@@ -33,7 +34,7 @@ struct RunReport {
     size_t accelBytes = 0;
     double loadSeconds = 0.0, preprocessSeconds = 0.0, traceSeconds = 0.0, totalSeconds = 0.0;
     std::vector<RankReport> perRank;
-    std::vector<std::pair<std::string, std::string>> accelInfo;  // structure-specific facts
+    StructureFacts structure;
     std::vector<std::string> argv;
     Options options;
 };

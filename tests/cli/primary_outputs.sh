@@ -33,6 +33,15 @@ assert abs(a["filter_ratio"] * i["attempted"] - n * a["rays"]["total"]) <= 1e-6 
 PY
     rm -f oct.* cls.*
 done
+# SET fills the slice and cell statistics of interface.md.
+expect_exit 0 "set stats" -- "$SET_MPI" "$SRC/tests/data/tetra_2.nff" --mode primary --res 32x32 \
+    --accel set -o set.exr --stats set.json -q
+python3 - set.json <<'PY' || fail "SET statistics: slices and cells"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert all(s["slices"][a] > 0 for a in "xyz"), s["slices"]
+assert s["cells"] > 0 and 0 <= s["empty_cells_pct"] <= 100, s
+PY
 # --trace-pixel prints SET's walk of one ray and checks it against brute force.
 expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300
 grep -q "slice " out.txt || fail "trace-pixel shows no slices"
