@@ -231,8 +231,4 @@ Vec3 GeometricNormal(const Scene& scene, uint32_t primId, const Vec3& point) {
     return Vec3(0, 0, 1);
 }
 
-Aabb PrimitiveBounds(const Scene& scene, uint32_t primId) {
-    return scene.primBounds[primId];
-}
-
 }  // namespace setmpi

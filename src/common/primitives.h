@@ -24,7 +24,4 @@ bool IntersectPrimitive(const Scene& scene, uint32_t primId, const Ray& ray, flo
 // for polygons (not flipped toward the ray).
 Vec3 GeometricNormal(const Scene& scene, uint32_t primId, const Vec3& point);
 
-// A world-space bound of a primitive, in the local frame.
-Aabb PrimitiveBounds(const Scene& scene, uint32_t primId);
-
 }  // namespace setmpi

@@ -37,23 +37,6 @@ ExrAttributes HeaderAttributes(const RunReport& report) {
     return a;
 }
 
-}  // namespace
-
-void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
-              const RunReport& report, std::vector<std::string>& written);
-
-std::vector<std::string> WriteRunOutputs(const Options& options, const FrameSpec& frame,
-                                         const FrameBuffers& buffers, const RunReport& report) {
-    std::vector<std::string> written;
-    try {
-        WriteAll(options, frame, buffers, report, written);
-    } catch (...) {
-        // A run that fails half-way leaves none of its outputs behind (interface.md).
-        for (const std::string& p : written) std::filesystem::remove(p);
-        throw;
-    }
-    return written;
-}
 
 void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
               const RunReport& report, std::vector<std::string>& written) {
@@ -112,6 +95,21 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
         WriteJsonFile(options.statsPath, StatsJson(report));
         written.push_back(options.statsPath);
     }
+}
+
+}  // namespace
+
+std::vector<std::string> WriteRunOutputs(const Options& options, const FrameSpec& frame,
+                                         const FrameBuffers& buffers, const RunReport& report) {
+    std::vector<std::string> written;
+    try {
+        WriteAll(options, frame, buffers, report, written);
+    } catch (...) {
+        // A run that fails half-way leaves none of its outputs behind (interface.md).
+        for (const std::string& p : written) std::filesystem::remove(p);
+        throw;
+    }
+    return written;
 }
 
 }  // namespace setmpi
