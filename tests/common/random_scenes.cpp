@@ -440,4 +440,18 @@ std::string CompareHits(const std::vector<Ray>& rays, const std::vector<Hit>& ex
            " hits differ:" + report;
 }
 
+Scene HandScene() {
+    SceneDesc d;
+    d.materials.push_back(Material{});
+    d.spheres.push_back(SphereDesc{DVec3(-2, 0, 0), 1.0});
+    d.spheres.push_back(SphereDesc{DVec3(2, 0, 0), 1.0});
+    PolygonDesc tri;
+    tri.vertices = {DVec3(-1, 0, -1), DVec3(1, 0, -1), DVec3(0, 0, 1)};
+    d.polygons.push_back(tri);
+    d.prims.push_back(PrimDesc{PrimKind::kSphere, 0, 0, 1});
+    d.prims.push_back(PrimDesc{PrimKind::kSphere, 1, 0, 2});
+    d.prims.push_back(PrimDesc{PrimKind::kTriangle, 0, 0, 3});
+    return BuildScene(d, BuildOptions{});
+}
+
 }  // namespace setmpi::testutil

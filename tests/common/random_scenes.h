@@ -119,6 +119,11 @@ std::string CompareHits(const std::vector<Ray>& rays, const std::vector<Hit>& ex
 // A ray as C++ source in hex floats, e.g. for pasting a failing case into a test.
 std::string DescribeRay(const Ray& ray);
 
+// The scene the hand-counted statistics tests work out on paper: A, a unit sphere at
+// (-2, 0, 0) (id 0); B, a unit sphere at (2, 0, 0) (id 1); C, the triangle (-1, 0, -1),
+// (1, 0, -1), (0, 0, 1) in the plane y = 0 (id 2).
+Scene HandScene();
+
 // The uniform generator behind the helpers, exposed for tests that want more of the same.
 class Rng {
 public:

@@ -61,19 +61,7 @@ std::vector<uint32_t> CellIds(const Slice& s, uint32_t i, uint32_t j) {
 // d(3) = 1.8e-5, d(0) = 1.2e-5. So a lo face and a hi face never share a slice (A's hi face
 // at x = -1 + 1.4e-5 and C's lo face at x = -1 - 1.4e-5 are two slices), and only faces of
 // the same side at the same raw coordinate are duplicates.
-Scene HandScene() {
-    SceneDesc d;
-    d.materials.push_back(Material{});
-    d.spheres.push_back(SphereDesc{DVec3(-2, 0, 0), 1.0});
-    d.spheres.push_back(SphereDesc{DVec3(2, 0, 0), 1.0});
-    PolygonDesc tri;
-    tri.vertices = {DVec3(-1, 0, -1), DVec3(1, 0, -1), DVec3(0, 0, 1)};
-    d.polygons.push_back(tri);
-    d.prims.push_back(PrimDesc{PrimKind::kSphere, 0, 0, 1});
-    d.prims.push_back(PrimDesc{PrimKind::kSphere, 1, 0, 2});
-    d.prims.push_back(PrimDesc{PrimKind::kTriangle, 0, 0, 3});
-    return BuildScene(d, BuildOptions{});
-}
+using testutil::HandScene;
 
 TEST(SetStructureHandScene, SlicesAndDuplicates) {
     const Scene scene = HandScene();

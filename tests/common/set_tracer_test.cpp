@@ -1185,19 +1185,7 @@ TEST(SetTheorem4, ObjectsEncounteredPerRayNeverIncrease) {
 // A.hi -1+d, B.lo 1-d, C.hi 1+d, B.hi 3+d (d ~ 1.4e-5 near 1, 1.8e-5 near 3). Bypass and
 // column skip off, so the walk visits every crossing (5.4.3).
 
-Scene HandScene() {
-    SceneDesc d;
-    d.materials.push_back(Material{});
-    d.spheres.push_back(SphereDesc{DVec3(-2, 0, 0), 1.0});
-    d.spheres.push_back(SphereDesc{DVec3(2, 0, 0), 1.0});
-    PolygonDesc tri;
-    tri.vertices = {DVec3(-1, 0, -1), DVec3(1, 0, -1), DVec3(0, 0, 1)};
-    d.polygons.push_back(tri);
-    d.prims.push_back(PrimDesc{PrimKind::kSphere, 0, 0, 1});
-    d.prims.push_back(PrimDesc{PrimKind::kSphere, 1, 0, 2});
-    d.prims.push_back(PrimDesc{PrimKind::kTriangle, 0, 0, 3});
-    return BuildScene(d, BuildOptions{});
-}
+using testutil::HandScene;
 
 struct HandCount {
     Hit hit;
