@@ -243,28 +243,8 @@ TEST(OctreeTest, RaysOnSplitPlanesAndAxisParallel) {
     const Scene scene = testutil::RandomScene(so);
     const auto planes = OctreePlanes(scene, 5);
 
-    std::vector<Ray> rays;
-    const Aabb root = OctreeRootBox(scene.bounds);
-    // Every axis-parallel direction (with either zero sign), from points on pairs of planes.
-    for (int a = 0; a < 3; ++a) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        for (size_t i = 0; i < planes[b].size(); i += 3) {
-            for (size_t j = 0; j < planes[c].size(); j += 3) {
-                for (int s = 0; s < 8; ++s) {
-                    Ray r;
-                    r.origin[b] = planes[b][i];
-                    r.origin[c] = planes[c][j];
-                    const bool inside = s & 4;
-                    r.origin[a] = inside ? 0.5f * (root.lo[a] + root.hi[a])
-                                         : ((s & 1) ? root.lo[a] - 1.0f : root.hi[a] + 1.0f);
-                    r.dir[a] = (s & 1) ? 1.0f : -1.0f;
-                    r.dir[b] = (s & 2) ? -0.0f : 0.0f;
-                    r.dir[c] = (s & 2) ? 0.0f : -0.0f;
-                    rays.push_back(r);
-                }
-            }
-        }
-    }
+    std::vector<Ray> rays =
+        testutil::AxisParallelRaysOnPlanes(OctreeRootBox(scene.bounds), planes, 3);
     RandomRayOptions ro;
     ro.seed = 3;
     ro.planes = planes;

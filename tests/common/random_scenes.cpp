@@ -440,6 +440,32 @@ std::string CompareHits(const std::vector<Ray>& rays, const std::vector<Hit>& ex
            " hits differ:" + report;
 }
 
+std::vector<Ray> AxisParallelRaysOnPlanes(const Aabb& box,
+                                          const std::array<std::vector<float>, 3>& planes,
+                                          size_t stride) {
+    std::vector<Ray> rays;
+    for (int a = 0; a < 3; ++a) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        for (size_t i = 0; i < planes[b].size(); i += stride) {
+            for (size_t j = 0; j < planes[c].size(); j += stride) {
+                for (int s = 0; s < 8; ++s) {
+                    Ray r;
+                    r.origin[b] = planes[b][i];
+                    r.origin[c] = planes[c][j];
+                    const bool inside = s & 4;
+                    r.origin[a] = inside ? 0.5f * (box.lo[a] + box.hi[a])
+                                         : ((s & 1) ? box.lo[a] - 1.0f : box.hi[a] + 1.0f);
+                    r.dir[a] = (s & 1) ? 1.0f : -1.0f;
+                    r.dir[b] = (s & 2) ? -0.0f : 0.0f;
+                    r.dir[c] = (s & 2) ? 0.0f : -0.0f;
+                    rays.push_back(r);
+                }
+            }
+        }
+    }
+    return rays;
+}
+
 Scene HandScene() {
     SceneDesc d;
     d.materials.push_back(Material{});

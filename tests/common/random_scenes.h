@@ -119,6 +119,13 @@ std::string CompareHits(const std::vector<Ray>& rays, const std::vector<Hit>& ex
 // A ray as C++ source in hex floats, e.g. for pasting a failing case into a test.
 std::string DescribeRay(const Ray& ray);
 
+// Axis-parallel rays (every zero sign) from points on pairs of the given planes (every
+// `stride`-th), starting inside `box` and from both sides outside it: rays that run inside
+// the planes an accelerator splits or slices at.
+std::vector<Ray> AxisParallelRaysOnPlanes(const Aabb& box,
+                                          const std::array<std::vector<float>, 3>& planes,
+                                          size_t stride);
+
 // The scene the hand-counted statistics tests work out on paper: A, a unit sphere at
 // (-2, 0, 0) (id 0); B, a unit sphere at (2, 0, 0) (id 1); C, the triangle (-1, 0, -1),
 // (1, 0, -1), (0, 0, 1) in the plane y = 0 (id 2).

@@ -559,29 +559,9 @@ TEST(SetExact, GridAlignedSlicePlanes) {
     const Scene scene = testutil::RandomScene(so);
     const SetStructure set(scene, DefaultOptions());
     const auto planes = SlicePlanes(set);
-    std::vector<Ray> rays;
     // Axis-parallel rays (both zero signs) from points on pairs of slices, from inside the box
     // and from both sides outside it.
-    for (int a = 0; a < 3; ++a) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        for (size_t i = 0; i < planes[b].size(); i += 7) {
-            for (size_t j = 0; j < planes[c].size(); j += 7) {
-                for (int s = 0; s < 8; ++s) {
-                    Ray r;
-                    r.origin[b] = planes[b][i];
-                    r.origin[c] = planes[c][j];
-                    const bool inside = s & 4;
-                    r.origin[a] = inside ? 0.5f * (set.Box().lo[a] + set.Box().hi[a])
-                                         : ((s & 1) ? set.Box().lo[a] - 1.0f
-                                                    : set.Box().hi[a] + 1.0f);
-                    r.dir[a] = (s & 1) ? 1.0f : -1.0f;
-                    r.dir[b] = (s & 2) ? -0.0f : 0.0f;
-                    r.dir[c] = (s & 2) ? 0.0f : -0.0f;
-                    rays.push_back(r);
-                }
-            }
-        }
-    }
+    std::vector<Ray> rays = testutil::AxisParallelRaysOnPlanes(set.Box(), planes, 7);
     RandomRayOptions ro;
     ro.seed = 3;
     ro.planes = planes;
