@@ -21,6 +21,12 @@ PuSetView::PuSetView(const Scene& scene_, const Aabb& box_, float scale_,
         positions[a] = positions_[a];
         index[a].Build(positions[a], box.lo[a], box.hi[a], size_t(1) << 20);
     }
+    const std::vector<size_t> held = storage.SlicesPerAu();
+    for (size_t u = 0; u < held.size(); ++u) {
+        if (held[u] == 0) continue;
+        soleUnit = soleUnit == -1 ? int(u) : -2;
+    }
+    if (soleUnit < 0) soleUnit = -1;
 }
 
 float RemoteWalk::Limit() const {
@@ -81,7 +87,16 @@ bool RemoteWalk::FindUnits(TraceCounters& counters) {
     const PuSetView& v = *view_;
     const SliceStorage& storage = v.storage;
     units_.clear();
-    {
+    if (v.soleUnit >= 0) {
+        // The lookups below would name it for every window that moves along an axis with
+        // slices (they always name the slice nearest the window's range), so no lookup.
+        for (int a = 0; a < 3; ++a) {
+            if (frame_.d[a] != 0.0f && !v.positions[a].empty()) {
+                units_.push_back(v.soleUnit);
+                return false;
+            }
+        }
+    } else {
         // The slices the window's faces can lie on, per axis: those between the positions
         // the ray passes over from a tolerance before ta to tb (and a little more).
         const float tFrom = ta_ - frame_.Tolerance(ta_);

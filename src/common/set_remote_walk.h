@@ -48,6 +48,9 @@ struct PuSetView {
     // Per unit, the box its faces reach (AuStore::FaceBox), when known: a window that misses
     // a unit's box does not ask it.
     std::vector<Aabb> unitBoxes;
+    // The unit holding every slice when one does (one AU, or all others empty), else -1:
+    // each window then asks it without looking its slices up.
+    int soleUnit = -1;
 };
 
 class RemoteWalk {

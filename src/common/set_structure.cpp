@@ -104,10 +104,26 @@ void SliceIndex::Build(const std::vector<float>& positions, float lo, float hi,
 
 uint32_t SliceIndex::FirstAtOrAbove(const std::vector<float>& positions, float x,
                                     uint64_t& steps) const {
-    const float f = std::floor((x - lo_) * invWidth_);
-    const size_t b = size_t(std::clamp(f, 0.0f, float(first_.size() - 1)));
+    const size_t b = CellGrid::ClampedFloor((x - lo_) * invWidth_, uint32_t(first_.size() - 1));
     uint32_t k = first_[b];
     const uint32_t n = uint32_t(positions.size());
+    // A crowded bucket (clustered slices: balls has thousands in a few buckets) is searched
+    // by bisection, so a lookup stays O(log) however the slices bunch; the stepping below
+    // then finds nothing left to do, or absorbs rounding in the bucket's computation.
+    const uint32_t bucketEnd = b + 1 < first_.size() ? first_[b + 1] : n;
+    if (bucketEnd > k + kSteppedSlices) {
+        uint32_t lo = k, hi = bucketEnd;  // the answer lies in [lo, hi] if b is right
+        while (lo < hi) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            if (positions[mid] < x) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+            ++steps;
+        }
+        k = lo;
+    }
     // Method 1: step until positions[k-1] < x <= positions[k]. The bucket's entry is exact
     // for its start; rounding in the bucket computation is absorbed by stepping both ways.
     while (k < n && positions[k] < x) {

@@ -127,13 +127,15 @@ struct Slice {
 
 // Constant-time lookup of the slice at or after a coordinate (5.5.1), kept to a bounded size:
 // buckets of equal width over the axis, each naming the first slice at or after its start, and
-// Method 1's stepping inside a bucket that holds several slices.
+// Method 1's stepping inside a bucket that holds several slices (bisection where it holds many).
 class SliceIndex {
 public:
     void Build(const std::vector<float>& positions, float lo, float hi, size_t maxBuckets);
     // The first slice index k with positions[k] >= x (positions.size() if none).
     uint32_t FirstAtOrAbove(const std::vector<float>& positions, float x, uint64_t& steps) const;
     size_t Bytes() const { return first_.size() * sizeof(uint32_t); }
+    // Buckets holding more slices than this are bisected rather than stepped through.
+    static constexpr uint32_t kSteppedSlices = 8;
 
 private:
     float lo_ = 0, invWidth_ = 1;

@@ -401,6 +401,31 @@ void ExpectConsistent(const Scene& scene, const SetStructure& set, const std::st
     }
 }
 
+// Slices bunched into one bucket (balls has slices 1e-8 apart): the lookup still finds the
+// first slice at or after any coordinate, and bisects the bucket instead of stepping through
+// it, so its steps stay logarithmic.
+TEST(SliceIndexCrowded, BisectsABucketOfManySlices) {
+    std::vector<float> pos;
+    for (int i = 0; i < 4096; ++i) pos.push_back(0.5f + float(i) * 1e-7f);
+    pos.push_back(0.25f);
+    pos.push_back(0.75f);
+    std::sort(pos.begin(), pos.end());
+    SliceIndex index;
+    index.Build(pos, 0.0f, 1.0f, 16);  // 16 buckets: one holds 4096 slices
+    Rng rng(5);
+    for (int q = 0; q < 2000; ++q) {
+        const float x = q % 2 ? pos[size_t(rng.Uniform(0.0, double(pos.size() - 1)))]
+                              : float(rng.Uniform(0.49999, 0.50045));
+        for (float p : {x, std::nextafter(x, -kInf), std::nextafter(x, kInf)}) {
+            uint64_t steps = 0;
+            const uint32_t k = index.FirstAtOrAbove(pos, p, steps);
+            ASSERT_EQ(k, uint32_t(std::lower_bound(pos.begin(), pos.end(), p) - pos.begin()))
+                << "x " << p;
+            ASSERT_LE(steps, 16u) << "x " << p;  // log2(4096) = 12 halvings, and the check
+        }
+    }
+}
+
 TEST(SetStructureInvariants, RandomScenes) {
     const std::vector<SetOptions> configs = {
         CountOptions(1, 1), CountOptions(3, 5), CountOptions(8, 8, true),
