@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# scripts/experiments (issue 6, sections 3 and 4) as a smoke test: `scaling --quick` and
+# scripts/experiments (issue 6, sections 2-4) as a smoke test: `scaling --quick` and
 # `load --quick` (2 scenes at 128x128, np up to 8) write their CSV, PNG plots and Markdown
-# report, and every mpirun run is bit-identical to the one-process run. About 30 s.
+# report, and every mpirun run is bit-identical to the one-process run; `tables --quick` runs
+# every part of the dissertation's tables (two or three configurations each, once) and writes
+# tables.md. About 45 s.
 source "$(dirname "$0")/lib.bash"
 command -v mpirun >/dev/null || { echo "SKIP: mpirun not found"; exit 77; }
 python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/requirements-plots.txt)"; exit 77; }
@@ -10,6 +12,7 @@ export SETMPI_BUILD=$(cd "$(dirname "$SET_MPI")" && pwd)  # the binary under tes
 
 expect_exit 0 "experiments scaling --quick" -- python3 "$SRC/scripts/experiments" scaling --quick --out-dir "$WORK/x"
 expect_exit 0 "experiments load --quick" -- python3 "$SRC/scripts/experiments" load --quick --out-dir "$WORK/x"
+expect_exit 0 "experiments tables --quick" -- python3 "$SRC/scripts/experiments" tables --quick --out-dir "$WORK/x"
 
 for f in scaling.csv scaling.md scaling-summary.png scaling-balls.png scaling-mount.png \
          load.csv load.md load-balls.png load-balls-requests.png load-tree.png load-tree-requests.png; do
@@ -33,4 +36,16 @@ assert any(r["aus_empty"] == "2" for r in l), "k=3 over 3 AUs should leave 2 emp
 PY
 grep -q "bit-identical" "$WORK/x/scaling.md" && grep -q "## Reading and recommendation" "$WORK/x/load.md" \
     && pass "reports written" || fail "reports incomplete"
+# every part of the tables report, and the checks that must hold even in the quick runs
+python3 - "$WORK/x/tables.md" <<'PY' && pass "tables.md: every part, Theorem 4 holds, Theorem 1's counts" || fail "tables.md"
+import sys
+t = open(sys.argv[1]).read()
+for h in ["## Table 1:", "## Tables 2 and 3:", "## Table 4:", "## Tables 5 and 6:", "## Table 7:", "## Table 8:",
+          "## Table 9:", "## Table 10:", "## Theorem 4:", "## Theorem 1 "]:
+    assert h in t, h
+assert t.count("**Reading.**") == 10, t.count("**Reading.**")
+th4 = t[t.index("## Theorem 4:"):t.index("## Theorem 1 ")]
+assert "| yes | yes |" in th4 and "**NO**" not in th4, "Theorem 4"
+assert "its counts are equal to numpy's" in t, "set_mpi's cubical tests = the rays meeting the cube"
+PY
 finish
