@@ -3,7 +3,7 @@
 # `load --quick` (2 scenes at 128x128, np up to 8) write their CSV, PNG plots and Markdown
 # report, and every mpirun run is bit-identical to the one-process run; `tables --quick` runs
 # every part of the dissertation's tables (two or three configurations each, once) and writes
-# tables.md. About 45 s.
+# tables.md; `report` writes README.md over them. About 60 s.
 source "$(dirname "$0")/lib.bash"
 command -v mpirun >/dev/null || { echo "SKIP: mpirun not found"; exit 77; }
 python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/requirements-plots.txt)"; exit 77; }
@@ -47,5 +47,20 @@ assert t.count("**Reading.**") == 10, t.count("**Reading.**")
 th4 = t[t.index("## Theorem 4:"):t.index("## Theorem 1 ")]
 assert "| yes | yes |" in th4 and "**NO**" not in th4, "Theorem 4"
 assert "its counts are equal to numpy's" in t, "set_mpi's cubical tests = the rays meeting the cube"
+PY
+# the report over what the quick parts left: every part that ran, its plots and readings, and
+# the one that did not (peers, which needs Embree) named as not run
+expect_exit 0 "experiments report" -- python3 "$SRC/scripts/experiments" report --out-dir "$WORK/x"
+python3 - "$WORK/x/README.md" <<'PY' && pass "README.md: the parts, plots, readings, what was not run" || fail "README.md"
+import os, re, sys
+t = open(sys.argv[1]).read()
+for h in ["## The dissertation's tables, rerun", "## Scaling on the emulated hypercube",
+          "## Load distribution over the AUs", "## Not run"]:
+    assert h in t, h
+assert "peers.md" in t[t.index("## Not run"):], "peers not run"
+assert t.count("### What it shows") == 3, t.count("### What it shows")
+assert "- **Table 7:" in t and "- **Theorem 1 " in t, "the tables' readings"
+images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", t)
+assert images and all(os.path.exists(os.path.join(os.path.dirname(sys.argv[1]), p)) for p in images), images
 PY
 finish
