@@ -44,6 +44,7 @@ std::vector<char> PackTotals(const RankTotals& t) {
     p.Put(t.auFaces);
     p.Put(t.auBytes);
     p.Put(t.auSlices);
+    p.PutVector(t.slices);
     return p.bytes;
 }
 
@@ -69,6 +70,7 @@ RankTotals UnpackTotals(const std::vector<char>& bytes) {
     t.auFaces = r.Get<uint64_t>();
     t.auBytes = r.Get<uint64_t>();
     t.auSlices = r.Get<uint64_t>();
+    t.slices = r.GetVector<SliceCount>();
     return t;
 }
 
@@ -93,6 +95,7 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
     m.storage = storage.Describe();
     m.aus = storage.NumAus();
     m.cacheCells = o.dist.cacheCells;
+    m.hotSlicesAsked = o.dist.hotSlices;
     m.ausUsed = storage.UnitsUsed();
     m.hopHistogram.assign(size_t(CubeDimension(layout.size) + 1), 0);
     std::vector<LinkCount> links(size_t(layout.size) * size_t(layout.size));
@@ -150,6 +153,13 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
         rr.boxesServed = t.au.store.boxesServed;
         m.cacheHits += t.pu.cacheHits;
         m.cacheMisses += t.pu.cacheMisses;
+        for (const SliceCount& c : t.slices) {
+            m.hotSlices.push_back(MpiReport::HotSlice{c.slice, storage.AxisOf(c.slice),
+                                                      storage.IndexOf(c.slice), c.position,
+                                                      storage.AuOf(c.slice), c.candidates});
+            m.sliceCandidates += c.candidates;
+            ++m.slicesWithCandidates;
+        }
         report.perRank.push_back(rr);
         if (t.roles & kRolePu) {
             puRays.push_back(double(rr.rays));
@@ -162,6 +172,12 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
         requestsSent += t.pu.requests;
         requestsServed += t.au.store.requests;
     }
+    // The hottest first (ties by slice number), as many as asked for.
+    std::sort(m.hotSlices.begin(), m.hotSlices.end(),
+              [](const MpiReport::HotSlice& p, const MpiReport::HotSlice& q) {
+                  return p.candidates != q.candidates ? p.candidates > q.candidates : p.slice < q.slice;
+              });
+    if (m.hotSlices.size() > size_t(o.dist.hotSlices)) m.hotSlices.resize(size_t(o.dist.hotSlices));
     for (int a = 0; a < layout.size; ++a) {
         for (int b = a + 1; b < layout.size; ++b) {
             const LinkCount& l = links[size_t(a) * size_t(layout.size) + size_t(b)];

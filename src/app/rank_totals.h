@@ -26,6 +26,7 @@ struct RankTotals {
     PuCounters pu;
     AuRoleCounters au;
     uint64_t auFaces = 0, auBytes = 0, auSlices = 0;
+    std::vector<SliceCount> slices;  // --hot-slices: candidates per slice of this rank's AU
 };
 
 std::vector<char> PackTotals(const RankTotals& t);

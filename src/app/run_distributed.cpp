@@ -186,8 +186,9 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     // the rest of the rank's CPU time went to waiting (polling and sleeping).
     double busyCpu = 0;
     auto lastActivity = Clock::now();
-    // --backoff: the default 1 to 200 us was the fastest of a sweep on balls (np 8, 2 cores,
-    // docs/performance.md); longer sleeps lower the CPU spent waiting and cost wall time.
+    // --backoff: the default 30 to 300 us took the least CPU at about the wall time of 1 to
+    // 200 us on the workloads (docs/bench-mpi-backoff.md); the first sleeps after a
+    // step of work are where a waiting rank spends its CPU, longer ones cost wall time.
     const std::chrono::microseconds kMinBackoff(options.dist.backoffMinUs),
         kMaxBackoff(options.dist.backoffMaxUs);
     std::chrono::microseconds backoff = kMinBackoff;
@@ -251,6 +252,7 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
         mine.auFaces = roles.store->NumFaces();
         mine.auBytes = roles.store->Bytes();
         mine.auSlices = slicesHeld;
+        mine.slices = roles.store->Slices().Counts();
     }
     const std::vector<std::vector<char>> gathered = GatherBytes(PackTotals(mine), 0);
     watchdog.Leave();

@@ -17,6 +17,29 @@ std::vector<std::vector<BrickFace>> SplitFaces(const std::vector<ExtentPiece>& p
     return out;
 }
 
+SliceCounter::SliceCounter(const std::vector<BrickFace>& faces, const std::vector<float> positions[3],
+                           const SliceStorage& storage) {
+    std::unordered_map<uint32_t, uint32_t> slotOfSlice;
+    for (const BrickFace& f : faces) {
+        const int axis = f.Axis();
+        const uint32_t k = SliceOfFace(positions[axis], f.record.pos);
+        const uint32_t g = uint32_t(storage.Global(axis, k));
+        const auto [it, added] = slotOfSlice.emplace(g, uint32_t(counts_.size()));
+        if (added) counts_.push_back(SliceCount{g, positions[axis][k], 0});
+        slot_.emplace(Key(axis, f.record.pos), it->second);
+    }
+}
+
+std::vector<SliceCount> SliceCounter::Counts() const {
+    std::vector<SliceCount> out;
+    for (const SliceCount& c : counts_) {
+        if (c.candidates > 0) out.push_back(c);
+    }
+    std::sort(out.begin(), out.end(),
+              [](const SliceCount& p, const SliceCount& q) { return p.slice < q.slice; });
+    return out;
+}
+
 Aabb FaceBox(const std::vector<BrickFace>& faces, float scale) {
     Aabb b;  // empty
     const float margin = kBrickMarginRel * scale;
@@ -61,7 +84,7 @@ void AuStore::Collect(const SetRayFrame& frame, float ta, float tb, bool bricks,
     if (nFaces_ == 0) return;
     if (bricks) {
         CollectFromBoxes(bricks_, BrickContents{bricks_.start.data(), bricks_.blocks.data()},
-                         faceBox_, frame, ta, tb, out, counters);
+                         faceBox_, frame, ta, tb, out, counters, slices_.On() ? &slices_ : nullptr);
     } else {
         // Face by face over the slices the window crosses: the slice walk's test (the
         // crossing point within the tolerance of the face) without its cells.
@@ -88,6 +111,7 @@ void AuStore::Collect(const SetRayFrame& frame, float ta, float tb, bool bricks,
                     continue;
                 }
                 out.push_back(Candidate{it->primId, t});
+                if (slices_.On()) slices_.Count(a, it->pos);
             }
         }
     }

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
+#include <unordered_map>
 #include <vector>
 
 #include "brick_walk.h"
@@ -36,6 +38,38 @@ std::vector<std::vector<BrickFace>> SplitFaces(const std::vector<ExtentPiece>& p
                                                const SetStructure& set,
                                                const SliceStorage& storage);
 
+// --hot-slices: the candidates a unit reported per slice of its own (the faces its walks found
+// the rays crossing), to show which slices the load gathers on.
+struct SliceCount {
+    uint32_t slice = 0;  // the global number (SliceStorage: x, then y, then z)
+    float position = 0;
+    uint64_t candidates = 0;
+};
+
+class SliceCounter {
+public:
+    SliceCounter() = default;
+    // Over a unit's faces: each face counts for the slice SplitFaces dealt it by.
+    SliceCounter(const std::vector<BrickFace>& faces, const std::vector<float> positions[3],
+                 const SliceStorage& storage);
+    bool On() const { return !slot_.empty(); }
+    void Count(int axis, float pos) {
+        const auto it = slot_.find(Key(axis, pos));
+        if (it != slot_.end()) ++counts_[it->second].candidates;
+    }
+    // The slices counted, in slice order; slices no candidate came from are left out.
+    std::vector<SliceCount> Counts() const;
+
+private:
+    static uint64_t Key(int axis, float pos) {
+        uint32_t bits;
+        std::memcpy(&bits, &pos, sizeof bits);
+        return (uint64_t(axis) << 32) | bits;
+    }
+    std::unordered_map<uint64_t, uint32_t> slot_;  // (axis, face position) -> counts_ index
+    std::vector<SliceCount> counts_;
+};
+
 struct AuCounters {
     uint64_t requests = 0, steps = 0, rejected = 0, candidates = 0;
     uint64_t boxesServed = 0;  // box lists sent to PU caches (--cache-cells)
@@ -61,11 +95,12 @@ inline bool ClipToFaceBox(const Aabb& faceBox, const SetRayFrame& frame, float t
 template <typename Contents>
 void CollectFromBoxes(const BrickIndex& layout, const Contents& contents, const Aabb& faceBox,
                       const SetRayFrame& frame, float ta, float tb, std::vector<Candidate>& out,
-                      AuCounters& counters) {
+                      AuCounters& counters, SliceCounter* slices = nullptr) {
     float from, to;
     if (!ClipToFaceBox(faceBox, frame, ta, tb, from, to)) return;
-    auto collect = [&](uint32_t id, float t, int, float&) {
+    auto collect = [&](uint32_t id, float t, int axis, float pos, float&) {
         out.push_back(Candidate{id, t});
+        if (slices) slices->Count(axis, pos);
         return false;
     };
     WalkBoxes(layout, contents, frame, from, to, collect, counters.steps, counters.rejected, nullptr);
@@ -89,8 +124,13 @@ public:
     float Scale() const { return scale_; }
     const BrickIndex& Bricks() const { return bricks_; }
     size_t Bytes() const;
+    // --hot-slices: count the candidates of every Collect by slice from now on.
+    void CountSlices(SliceCounter counter) { slices_ = std::move(counter); }
+    const SliceCounter& Slices() const { return slices_; }
 
 private:
+    // Statistics only, so Collect stays const for its callers.
+    mutable SliceCounter slices_;
     BrickIndex bricks_;
     // The same faces by kind, in ascending position, for the face-by-face walk.
     std::vector<FaceRecord> byKind_[kFaceKinds];

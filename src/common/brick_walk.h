@@ -128,7 +128,7 @@ struct BrickContents {
 
 // Walks the boxes of `layout` (its coarse and fine grids) from tFrom (the first box also
 // reads the faces a tolerance before it, so a face through the starting point is not missed)
-// until the first box beyond `limit`, calling visit(primId, t, axis, limit) for every face of
+// until the first box beyond `limit`, calling visit(primId, t, axis, pos, limit) for every face of
 // `contents` whose rectangle the ray crosses (within the tolerance) at t <= limit; visit may
 // lower `limit`, and returns true to end the walk (an any-hit query that found its hit).
 // Returns whether visit ended it. Adds the boxes visited to `steps` and the faces read but
@@ -237,7 +237,7 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
                         Log(log, "    face of %u on %c=%.9g at t=%.9g", b->primId[l],
                             kAxisName[k.a], b->pos[l], lanes.t[l]);
                     }
-                    if (visit(b->primId[l], lanes.t[l], k.a, limit)) {
+                    if (visit(b->primId[l], lanes.t[l], k.a, b->pos[l], limit)) {
                         stopped = true;
                         goto done;
                     }

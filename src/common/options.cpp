@@ -338,6 +338,10 @@ const std::vector<OptionSpec>& Specs() {
         {"--cache-cells", "N", "0",
          "PU cache of received object lists, N lists (0: the dissertation's pure request scheme)",
          [](Options& o, auto& n, auto& v) { o.dist.cacheCells = int(ParseInt(n, v, 0, 1 << 24)); }},
+        {"--hot-slices", "N", "0",
+         "AUs count the candidates they report per slice; the statistics name the N slices that "
+         "drew the most (0: no counting)",
+         [](Options& o, auto& n, auto& v) { o.dist.hotSlices = int(ParseInt(n, v, 0, 1 << 20)); }},
         {"--window", "F", "0.5",
          "a PU asks for the object lists of a ray in windows of t, the first F of its path "
          "through the scene box, each next one twice as long",
@@ -345,7 +349,7 @@ const std::vector<OptionSpec>& Specs() {
         {"--timeout", "S", "120",
          "watchdog: a rank waiting S seconds without a message ends the job, naming who is silent",
          [](Options& o, auto& n, auto& v) { o.dist.timeoutSeconds = ParseDoubleIn(n, v, 0.1, 1e6); }},
-        {"--backoff", "MIN,MAX", "1,200",
+        {"--backoff", "MIN,MAX", "30,300",
          "a rank with nothing to do sleeps MIN microseconds, then twice as long each time up to "
          "MAX, until a message comes (longer: less CPU spent waiting, more latency)",
          [](Options& o, auto& n, auto& v) {

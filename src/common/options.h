@@ -43,9 +43,10 @@ struct DistributedOptions {
     int batch = 4096;      // most object-list requests (and answers) in one message
     int inFlight = 1024;   // start rays a PU traces at once
     int cacheCells = 0;    // PU cache of received object lists (0: the pure request scheme)
+    int hotSlices = 0;     // --hot-slices N: AUs count candidates per slice; report the N hottest
     float firstWindow = 0.5f;
     double timeoutSeconds = 120.0;  // watchdog: no message for this long while waiting
-    int backoffMinUs = 1, backoffMaxUs = 200;  // a waiting rank's sleeps
+    int backoffMinUs = 30, backoffMaxUs = 300;  // a waiting rank's sleeps
     FaultKind fault = FaultKind::kNone;
     int faultRank = -1;
     uint64_t faultAfterSends = 0;

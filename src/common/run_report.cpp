@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "json_writer.h"
+#include "walk_log.h"
 
 namespace setmpi {
 namespace {
@@ -164,6 +165,26 @@ std::string StatsJson(const RunReport& r) {
         w.Field("misses", m.cacheMisses);
         w.Field("hit_ratio", Ratio(double(m.cacheHits), double(m.cacheHits + m.cacheMisses)));
         w.EndObject();
+        if (m.hotSlicesAsked > 0) {
+            // The slices whose faces the AUs reported most (--hot-slices).
+            w.Key("slices").BeginObject();
+            w.Field("candidates", m.sliceCandidates);
+            w.Field("with_candidates", m.slicesWithCandidates);
+            w.Key("hottest").BeginArray();
+            for (const MpiReport::HotSlice& h : m.hotSlices) {
+                w.BeginObject();
+                w.Field("slice", h.slice);
+                w.Field("axis", std::string(1, kAxisName[h.axis]));
+                w.Field("index", uint64_t(h.index));
+                w.Field("position", double(h.position));
+                w.Field("au", uint64_t(h.au));
+                w.Field("candidates", h.candidates);
+                w.Field("share", Ratio(double(h.candidates), double(m.sliceCandidates)));
+                w.EndObject();
+            }
+            w.EndArray();
+            w.EndObject();
+        }
         w.Key("hop_histogram").BeginArray();
         for (uint64_t h : m.hopHistogram) w.Value(h);
         w.EndArray();
@@ -286,6 +307,19 @@ std::string SummaryText(const RunReport& r) {
                           m.cacheCells, Ratio(double(m.cacheHits), double(m.cacheHits + m.cacheMisses)),
                           (unsigned long long)m.cacheHits, (unsigned long long)m.cacheMisses);
             out << line;
+        }
+        if (m.hotSlicesAsked > 0 && !m.hotSlices.empty()) {
+            std::string hot = "  hottest slices (share of the AUs' candidates):";
+            for (size_t i = 0; i < m.hotSlices.size() && i < 5; ++i) {
+                const MpiReport::HotSlice& h = m.hotSlices[i];
+                std::snprintf(line, sizeof line, "%s %c[%u] at %.4g on AU %d %.1f%%", i ? "," : "",
+                              kAxisName[h.axis], h.index, double(h.position), h.au,
+                              100.0 * Ratio(double(h.candidates), double(m.sliceCandidates)));
+                hot += line;
+            }
+            std::snprintf(line, sizeof line, "; %llu of the slices drew any\n",
+                          (unsigned long long)m.slicesWithCandidates);
+            out << hot << line;
         }
         // Per role, then per rank.
         std::vector<std::string> roles;

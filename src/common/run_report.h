@@ -52,6 +52,20 @@ struct MpiReport {
     int cacheCells = 0;
     double cpuSeconds = 0, idleCpuSeconds = 0;  // over all ranks; the part spent waiting
     uint64_t cacheHits = 0, cacheMisses = 0;
+    // --hot-slices: the slices whose faces the AUs reported most, hottest first, and the
+    // candidates over all slices.
+    struct HotSlice {
+        uint64_t slice = 0;
+        int axis = 0;
+        uint32_t index = 0;
+        float position = 0;
+        int au = 0;
+        uint64_t candidates = 0;
+    };
+    int hotSlicesAsked = 0;
+    std::vector<HotSlice> hotSlices;
+    uint64_t sliceCandidates = 0;
+    uint64_t slicesWithCandidates = 0;
     double imbalancePu = 0, imbalanceAu = 0;  // max / mean: rays traced, requests served
     double imbalancePuBusy = 0, imbalanceAuBusy = 0;
     std::string model;  // --model: the machine

@@ -445,7 +445,7 @@ bool SetTracer::WalkBricks(const SetRayFrame& frame, TraceContext& ctx, const Hi
     const float tEndSlack = tEnd + frame.Tolerance(tEnd);
     const float limit =
         best.Valid() ? std::min(tEndSlack, best.t + frame.Tolerance(best.t)) : tEndSlack;
-    auto visit = [&](uint32_t id, float t, int, float& lim) {
+    auto visit = [&](uint32_t id, float t, int, float, float& lim) {
         if (!test(id, t)) return false;
         if (kAnyHit) return true;
         lim = std::min(tEndSlack, best.t + frame.Tolerance(best.t));

@@ -26,6 +26,9 @@ public:
     size_t NumSlices() const { return total_; }
     // The position of slice `index` of `axis` in the sequence.
     uint64_t Global(int axis, uint32_t index) const { return offset_[axis] + index; }
+    // The axis of slice g of the sequence, and its index on that axis.
+    int AxisOf(uint64_t g) const { return g >= offset_[2] ? 2 : g >= offset_[1] ? 1 : 0; }
+    uint32_t IndexOf(uint64_t g) const { return uint32_t(g - offset_[AxisOf(g)]); }
     // The unit holding slice g of the sequence.
     int AuOf(uint64_t g) const {
         return scheme_ == StorageScheme::kConsecutive ? int(g / perAu_)

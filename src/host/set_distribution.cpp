@@ -41,8 +41,13 @@ RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options&
     if (roles & kRoleAu) {
         const int unit = layout.auIndex[size_t(rank)];
         const BrickSizing sizing = options.brickGrid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
+        SliceCounter counter;
+        if (options.dist.hotSlices > 0) {
+            counter = SliceCounter(parts.facesPerAu[size_t(unit)], parts.positions, parts.storage);
+        }
         r.store = std::make_unique<AuStore>(std::move(parts.facesPerAu[size_t(unit)]), parts.box,
                                             parts.scale, sizing);
+        r.store->CountSlices(std::move(counter));
         r.au = std::make_unique<AuRole>(router, *r.store);
     }
     if (roles & kRolePu) {

@@ -36,6 +36,14 @@ assert any(r["aus_empty"] == "2" for r in l), "k=3 over 3 AUs should leave 2 emp
 PY
 grep -q "bit-identical" "$WORK/x/scaling.md" && grep -q "## Reading and recommendation" "$WORK/x/load.md" \
     && pass "reports written" || fail "reports incomplete"
+# hot slices: named in every load run, the same shares whatever the storage
+python3 - "$WORK/x/load.md" <<'PY' && pass "load.md: hot slices, the same in every run" || fail "load.md: hot slices"
+import sys
+t = open(sys.argv[1]).read()
+s = t[t.index("## Hot slices"):t.index("## Plots")]
+rows = [l for l in s.splitlines() if l.startswith("| balls") or l.startswith("| tree")]
+assert len(rows) == 2 and all(l.rstrip().endswith("| yes |") for l in rows), rows
+PY
 # every part of the tables report, and the checks that must hold even in the quick runs
 python3 - "$WORK/x/tables.md" <<'PY' && pass "tables.md: every part, Theorem 4 holds, Theorem 1's counts" || fail "tables.md"
 import sys

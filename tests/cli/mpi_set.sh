@@ -32,7 +32,7 @@ run() {  # NAME NP OPTIONS... (mpirun's own options in MPIARGS)
 
 run merged2 2 --roles merged
 run split4 4
-run split8-interleaved3-rr 8 --au 3 --storage interleaved --k 3 --schedule round-robin
+run split8-interleaved3-rr 8 --au 3 --storage interleaved --k 3 --schedule round-robin --hot-slices 4
 run merged8-host-controller-batch1 8 --roles merged --controller host --batch 1 --in-flight 7
 run split8-controller-rank 8 --controller rank --au 2
 MPIARGS="--mca btl tcp,self" run split4-tcp 4 --window 0.1
@@ -48,6 +48,12 @@ assert m["messages"] > 0 and m["hops"] >= m["messages"], (m["messages"], m["hops
 assert all(abs(l["a"] - l["b"]).bit_count() == 1 for l in m["links"]), "a link between non-neighbours"
 assert sum(m["hop_histogram"][2:]) > 0, m["hop_histogram"]
 assert sum(r["requests_served"] for r in m["per_rank"]) == sum(r["requests_sent"] for r in m["per_rank"])
+# --hot-slices 4: the four slices the AUs reported most, hottest first, each on the AU that
+# interleaved storage puts it on (slice g on AU (g mod m) k mod m; k 3 over 3 AUs: all on AU 0)
+hot = m["slices"]["hottest"]
+assert len(hot) == 4 and all(p["candidates"] >= q["candidates"] for p, q in zip(hot, hot[1:])), hot
+assert all(h["au"] == (h["slice"] % 3) * 3 % 3 for h in hot), hot
+assert 0 < sum(h["share"] for h in hot) <= 1 and m["slices"]["with_candidates"] >= 4, m["slices"]
 PY
 python3 - split4-full-k2.json <<'PY' && pass "interleaved k=2 over 2 AUs reports its empty AU" || fail "empty AU not reported"
 import json, sys

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <numeric>
 #include <set>
 #include <string>
@@ -118,6 +119,73 @@ TEST(SetRemoteWalk, FarOriginsWalkFaceByFace) {
     ExpectDistributedMatches(scene,
                              testutil::SpecialRays(scene, set, 2000, so.seed, testutil::kFarAway),
                              0, "far away");
+}
+
+// --hot-slices: a unit's candidates counted by slice add up to the candidates it reported,
+// name only slices the unit holds, and, on the face-by-face walk (exact: the faces crossed in
+// the window and nothing else), equal a count made here from the unit's faces directly.
+TEST(SliceCounter, CountsEveryCandidateOnItsSlice) {
+    testutil::RandomSceneOptions so;
+    so.nPrims = 300;
+    so.seed = 7400;
+    so.layout = testutil::Layout::kClustered;
+    const Scene scene = testutil::RandomScene(so);
+    SetOptions options;
+    options.marking = kMarkNew;  // pieces whose faces lie between slices count for the next
+    const SetStructure set(scene, options);
+    const std::vector<ExtentPiece> pieces = ExtentPieces(set, true);
+    const size_t sizes[3] = {set.NumSlices(0), set.NumSlices(1), set.NumSlices(2)};
+    const std::vector<float> positions[3] = {set.Positions(0), set.Positions(1), set.Positions(2)};
+    const SliceStorage storage(StorageScheme::kInterleaved, 2, 3, sizes);
+    const std::vector<Ray> rays = testutil::MixedRays(scene, 1500, so.seed);
+    int unit = 0;
+    for (std::vector<BrickFace>& faces : SplitFaces(pieces, set, storage)) {
+        SCOPED_TRACE("unit " + std::to_string(unit));
+        const std::vector<BrickFace> mine = faces;
+        for (bool bricks : {true, false}) {
+            AuStore store(faces, set.Box(), set.Scale());
+            store.CountSlices(SliceCounter(mine, positions, storage));
+            std::map<uint32_t, uint64_t> expected;  // face-by-face only
+            AuCounters counters;
+            std::vector<Candidate> out;
+            for (const Ray& ray : rays) {
+                SetRayFrame frame;
+                if (!BeginSetRay(ray, set.Box(), set.Scale(), frame)) continue;
+                if (bricks && !BricksUsable(frame, kBrickMarginRel * set.Scale())) continue;
+                const float ta = frame.tStart, tb = 0.5f * (frame.tStart + frame.tEnd);
+                out.clear();
+                store.Collect(frame, ta, tb, bricks, out, counters);
+                if (bricks) continue;
+                // The faces this window crosses, each on the slice SplitFaces put it on.
+                const float tFrom = ta - frame.Tolerance(ta);
+                for (const BrickFace& f : mine) {
+                    const int a = f.Axis(), u = AxisU(a), v = AxisV(a);
+                    if (frame.d[a] == 0.0f || (f.kind % 2 == 1) != (frame.d[a] < 0.0f)) continue;
+                    const float t = (f.record.pos - frame.o[a]) / frame.d[a];
+                    if (t < tFrom || t > tb) continue;
+                    const float pu = frame.o[u] + t * frame.d[u], pv = frame.o[v] + t * frame.d[v];
+                    const float e = frame.Tolerance(t);
+                    if (pu + e < f.record.u0 || pu - e > f.record.u1 || pv + e < f.record.v0 ||
+                        pv - e > f.record.v1) {
+                        continue;
+                    }
+                    ++expected[uint32_t(storage.Global(a, SliceOfFace(positions[a], f.record.pos)))];
+                }
+            }
+            uint64_t sum = 0;
+            std::map<uint32_t, uint64_t> got;
+            for (const SliceCount& c : store.Slices().Counts()) {
+                EXPECT_EQ(storage.AuOf(c.slice), unit) << "slice " << c.slice;
+                EXPECT_EQ(c.position, positions[storage.AxisOf(c.slice)][storage.IndexOf(c.slice)]);
+                sum += c.candidates;
+                got[c.slice] = c.candidates;
+            }
+            EXPECT_EQ(sum, counters.candidates) << (bricks ? "bricks" : "face by face");
+            EXPECT_GT(sum, 0u);
+            if (!bricks) EXPECT_EQ(got, expected);
+        }
+        ++unit;
+    }
 }
 
 // The storage map against its definition, slice by slice.
