@@ -1003,7 +1003,9 @@ def tables(a):
             print(title, flush=True)
             out, rows = run(r, a.quick)
             body += (theorem1_out(rows) if key == "th1" else out) + reading(rows)
-    argv = " ".join(shlex.quote(x) for x in sys.argv[1:])
+    # Paths inside the project as the reader would type them, from its root.
+    argv = " ".join(shlex.quote(os.path.relpath(x, sr.ROOT) if os.path.isabs(x) and x.startswith(sr.ROOT) else x)
+                    for x in sys.argv[1:])
     lines = ["# The dissertation's Tables 1-10 and Theorems 1 and 4, rerun", "",
              f"Command: `scripts/experiments {argv}`  ",
              f"Machine: {sr.machine()}, build `{sr.BUILD}`  ",
