@@ -182,7 +182,9 @@ TEST(SliceCounter, CountsEveryCandidateOnItsSlice) {
             }
             EXPECT_EQ(sum, counters.candidates) << (bricks ? "bricks" : "face by face");
             EXPECT_GT(sum, 0u);
-            if (!bricks) EXPECT_EQ(got, expected);
+            if (!bricks) {
+                EXPECT_EQ(got, expected);
+            }
         }
         ++unit;
     }
