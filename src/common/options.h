@@ -41,7 +41,7 @@ struct DistributedOptions {
     Controller controller = Controller::kReplicated;
     Topology topology = Topology::kHypercube;
     int batch = 4096;      // most object-list requests (and answers) in one message
-    int inFlight = 1024;   // start rays a PU traces at once
+    int inFlight = 2048;   // start rays a PU traces at once
     int cacheCells = 0;    // PU cache of received object lists (0: the pure request scheme)
     int hotSlices = 0;     // --hot-slices N: AUs count candidates per slice; report the N hottest
     float firstWindow = 0.5f;
