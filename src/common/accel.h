@@ -66,6 +66,12 @@ public:
     virtual Hit Intersect(const Ray& ray, TraceContext& ctx) const = 0;
     // Any hit in ray.t (shadow rays).
     virtual bool Occluded(const Ray& ray, TraceContext& ctx) const = 0;
+    // Occluded for each of n rays (the shadow rays of one hit point), into occluded[0..n).
+    // One by one here; the distributed PU walks them together, so their object lists travel
+    // in the same rounds of messages and the tree waits once a round, not once a ray.
+    virtual void OccludedMany(const Ray* rays, size_t n, TraceContext& ctx, bool* occluded) const {
+        for (size_t i = 0; i < n; ++i) occluded[i] = Occluded(rays[i], ctx);
+    }
     // Bytes of the structure beyond the scene itself.
     virtual size_t Bytes() const = 0;
 };

@@ -83,6 +83,8 @@ private:
     // Casts the shadow ray from `start` to light `li`, counted in stats.shadow: whether the
     // light is seen (false also when start is on the light, where no ray is cast).
     bool LightSeen(const Vec3& start, size_t li, TraceContext& ctx, RenderStats& stats) const;
+    // The shadow ray from `start` to light li; false when start is at the light.
+    bool ShadowRay(const Vec3& start, size_t li, Ray& shadow) const;
     // Traces one eye ray; records the hit in the buffers when `record`.
     Hit TraceEye(const Ray& ray, size_t k, bool record, FrameBuffers& buffers, TraceContext& ctx,
                  RenderStats& stats) const;

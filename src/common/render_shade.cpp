@@ -1,4 +1,5 @@
 // Whitted (1980) shading with the SPD conventions (docs/spd.md): Renderer::Shade.
+#include <algorithm>
 #include <cmath>
 
 #include "leaving_point.h"
@@ -8,12 +9,18 @@
 
 namespace setmpi {
 
-bool Renderer::LightSeen(const Vec3& start, size_t li, TraceContext& ctx,
-                         RenderStats& stats) const {
+bool Renderer::ShadowRay(const Vec3& start, size_t li, Ray& shadow) const {
     const Vec3 toLight = scene_.lights[li].position - start;
     const float dist = glm::length(toLight);
     if (!(dist > 0.0f)) return false;
-    const Ray shadow{start, toLight / dist, Interval{0.0f, dist}, true};
+    shadow = Ray{start, toLight / dist, Interval{0.0f, dist}, true};
+    return true;
+}
+
+bool Renderer::LightSeen(const Vec3& start, size_t li, TraceContext& ctx,
+                         RenderStats& stats) const {
+    Ray shadow;
+    if (!ShadowRay(start, li, shadow)) return false;
     const bool blocked = accel_.Occluded(shadow, ctx);
     stats.shadow += ctx.counters;
     ctx.counters = TraceCounters{};
@@ -52,25 +59,56 @@ Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
                                                                                         : nFacing;
     const Vec3 toViewer = -ray.dir;
     Vec3 c = 0.1f * m.color;  // ambient
-    for (size_t li = 0; li < scene_.lights.size(); ++li) {
-        const Vec3 toLight = scene_.lights[li].position - p;
-        const float dist = glm::length(toLight);
-        if (!(dist > 0.0f)) continue;
-        const Vec3 l = toLight / dist;
-        const float nl = glm::dot(nLight, l);
-        if (nl <= 0.0f) {  // the light is behind the surface: no shadow ray
-            ++stats.shadowsBehind;
-            continue;
+    // The lights a few at a time: first the shadow rays of those in front of the surface,
+    // asked together (Accelerator::OccludedMany: a distributed PU walks them in the same rounds
+    // of messages), then each seen light's term, in light order as one by one.
+    constexpr size_t kLightBatch = 8;
+    const size_t nLights = scene_.lights.size();
+    for (size_t first = 0; first < nLights; first += kLightBatch) {
+        const size_t last = std::min(nLights, first + kLightBatch);
+        Vec3 toward[kLightBatch];
+        float cosine[kLightBatch];
+        int rayOf[kLightBatch];  // the light's shadow ray, or -1: none
+        Ray shadows[kLightBatch];
+        bool blocked[kLightBatch];
+        size_t nRays = 0;
+        for (size_t li = first; li < last; ++li) {
+            const size_t j = li - first;
+            rayOf[j] = -1;
+            const Vec3 toLight = scene_.lights[li].position - p;
+            const float dist = glm::length(toLight);
+            if (!(dist > 0.0f)) continue;
+            const Vec3 l = toLight / dist;
+            const float nl = glm::dot(nLight, l);
+            if (nl <= 0.0f) {  // the light is behind the surface: no shadow ray
+                ++stats.shadowsBehind;
+                continue;
+            }
+            // Leave on the light's side of the surface.
+            const Vec3 side = glm::dot(ng, l) > 0.0f ? ng : -ng;
+            const Vec3 start = LeavingPoint(scene_, p, side, hit.primId);
+            if (!ShadowRay(start, li, shadows[nRays])) continue;
+            toward[j] = l;
+            cosine[j] = nl;
+            rayOf[j] = int(nRays++);
         }
-        // Leave on the light's side of the surface.
-        const Vec3 side = glm::dot(ng, l) > 0.0f ? ng : -ng;
-        const Vec3 start = LeavingPoint(scene_, p, side, hit.primId);
-        if (!LightSeen(start, li, ctx, stats)) continue;
-        const Vec3 reflected = 2.0f * glm::dot(nFacing, l) * nFacing - l;
-        const float spec = m.ks > 0.0f
-                               ? std::pow(std::max(glm::dot(reflected, toViewer), 0.0f), m.shine)
-                               : 0.0f;
-        c += (m.kd * nl * m.color + m.ks * spec * Vec3(1.0f)) * lightIntensity_[li];
+        if (nRays > 0) {
+            accel_.OccludedMany(shadows, nRays, ctx, blocked);
+            stats.shadow += ctx.counters;
+            ctx.counters = TraceCounters{};
+            for (size_t r = 0; r < nRays; ++r) stats.shadowBlocked += blocked[r] ? 1 : 0;
+        }
+        for (size_t li = first; li < last; ++li) {
+            const size_t j = li - first;
+            if (rayOf[j] < 0 || blocked[rayOf[j]]) continue;
+            const Vec3 l = toward[j];
+            const float nl = cosine[j];
+            const Vec3 reflected = 2.0f * glm::dot(nFacing, l) * nFacing - l;
+            const float spec = m.ks > 0.0f
+                                   ? std::pow(std::max(glm::dot(reflected, toViewer), 0.0f), m.shine)
+                                   : 0.0f;
+            c += (m.kd * nl * m.color + m.ks * spec * Vec3(1.0f)) * lightIntensity_[li];
+        }
     }
     if (depth >= options_.maxDepth) return c;
     // A branch whose weight in the pixel falls below --cutoff is not spawned (adaptive tree

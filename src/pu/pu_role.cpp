@@ -17,6 +17,9 @@ public:
     bool Occluded(const Ray& ray, TraceContext& ctx) const override {
         return pu_.Walk(ray, true, ctx).Valid();
     }
+    void OccludedMany(const Ray* rays, size_t n, TraceContext& ctx, bool* occluded) const override {
+        pu_.WalkAnyHits(rays, n, ctx, occluded);
+    }
     size_t Bytes() const override { return 0; }
 
 private:
@@ -26,6 +29,13 @@ private:
 // Results go back in messages of this many start rays (or fewer when the PU runs dry).
 constexpr size_t kResultsPerMessage = 64;
 
+// A request's ticket names the tree (its slot) and which of the tree's walks asked (a tree
+// walks the shadow rays of one hit point together, WalkAnyHits).
+constexpr uint32_t kWalkBits = 4, kWalksPerTree = 1u << kWalkBits;
+uint32_t Ticket(uint32_t slot, uint32_t walk) { return (slot << kWalkBits) | walk; }
+uint32_t SlotOf(uint32_t ticket) { return ticket >> kWalkBits; }
+uint32_t WalkOf(uint32_t ticket) { return ticket & (kWalksPerTree - 1); }
+
 }  // namespace
 
 struct PuRole::Tree {
@@ -34,9 +44,11 @@ struct PuRole::Tree {
     RenderStats stats;
     uint32_t k = 0;
     uint32_t pending = 0;   // lists asked for and not yet in
-    RemoteWalk* walk = nullptr;
+    bool waiting = false;   // suspended until they are
     int firstAu = -1;
-    RemoteWalk walker;                // reused by the tree's queries, one at a time
+    // The tree's walks: one for a query, several for the shadow rays of one hit point
+    // (WalkAnyHits); reused by the tree's queries.
+    RemoteWalk walks[kWalksPerTree];
     std::vector<Candidate> local;     // lists from this rank's own AU
     // --cache-cells: per AU, the boxes the current window needs, and the AUs walked here.
     std::vector<std::unordered_map<uint32_t, BoxPtr>> fetched;
@@ -82,9 +94,9 @@ void PuRole::OnReply(const std::vector<char>& m) {
     const Candidate* cands = reinterpret_cast<const Candidate*>(entries + h.count);
     const int au = layout_.auIndex[size_t(h.src)];
     for (uint32_t i = 0; i < h.count; ++i) {
-        Tree& t = *trees_.at(entries[i].ticket);
-        if (!t.walk || t.pending == 0) throw std::runtime_error("object lists for a ray that asked for none");
-        t.walk->Add(cands, entries[i].nCandidates);
+        Tree& t = *trees_.at(SlotOf(entries[i].ticket));
+        if (!t.waiting || t.pending == 0) throw std::runtime_error("object lists for a ray that asked for none");
+        t.walks[WalkOf(entries[i].ticket)].Add(cands, entries[i].nCandidates);
         t.ctx.counters.steps += entries[i].steps;
         cands += entries[i].nCandidates;
         Answered(t, entries[i].ticket, au);
@@ -94,7 +106,7 @@ void PuRole::OnReply(const std::vector<char>& m) {
 void PuRole::Answered(Tree& t, uint32_t ticket, int au) {
     if (au >= 0) --owed_[size_t(au)];
     if (--t.pending == 0) {
-        ready_.push_back(ticket);  // every list of its window is in: the tree can go on
+        ready_.push_back(SlotOf(ticket));  // every list of its window is in: the tree goes on
         --waitingTrees_;
     }
 }
@@ -113,7 +125,7 @@ void PuRole::OnBoxReply(const std::vector<char>& m) {
         std::memcpy(box->blocks.data(), blocks, box->blocks.size() * sizeof(FaceBlock));
         blocks += box->blocks.size() * sizeof(FaceBlock);
         cache_.Insert(uint32_t(au), e.box, box);
-        Tree& t = *trees_.at(e.ticket);
+        Tree& t = *trees_.at(SlotOf(e.ticket));
         if (t.pending == 0) throw std::runtime_error("a box for a ray that asked for none");
         t.fetched[size_t(au)][e.box] = std::move(box);
         Answered(t, e.ticket, au);
@@ -122,9 +134,9 @@ void PuRole::OnBoxReply(const std::vector<char>& m) {
 
 Hit PuRole::Walk(const Ray& ray, bool anyHit, TraceContext& ctx) {
     Tree& tree = *trees_[running_];
-    const uint32_t ticket = running_;
+    const uint32_t ticket = Ticket(running_, 0);
     // A tree's queries run one after another on its fiber, so one walk object serves all.
-    RemoteWalk& walk = tree.walker;
+    RemoteWalk& walk = tree.walks[0];
     if (walk.Begin(view_, ray, anyHit, ctx.counters)) return walk.Result();
     std::vector<Candidate>& local = tree.local;
     AuCounters localCounters;
@@ -162,33 +174,9 @@ Hit PuRole::Walk(const Ray& ray, bool anyHit, TraceContext& ctx) {
                 tree.walkedHere.push_back(unit);
                 continue;
             }
-            if (unit == localAu_ && localStore_) {
-                // This rank holds the slices itself (merged roles): no message.
-                local.clear();
-                localStore_->Collect(f, walk.WindowStart(), walk.WindowEnd(), walk.Bricks(), local,
-                                     localCounters);
-                walk.Add(local.data(), local.size());
-                ++counters_.localRequests;
-                continue;
-            }
-            ListRequest r;
-            r.ticket = ticket;
-            r.o[0] = ray.origin.x, r.o[1] = ray.origin.y, r.o[2] = ray.origin.z;
-            r.d[0] = ray.dir.x, r.d[1] = ray.dir.y, r.d[2] = ray.dir.z;
-            r.ta = walk.WindowStart();
-            r.tb = walk.WindowEnd();
-            r.flags = walk.Bricks() ? kRequestBricks : 0;
-            outbox_[size_t(unit)].push_back(r);
-            ++owed_[size_t(unit)];
-            ++tree.pending;
-            ++counters_.requests;
+            AskUnit(tree, walk, ticket, unit, local, localCounters);
         }
-        if (tree.pending > 0) {
-            tree.walk = &walk;
-            ++waitingTrees_;
-            Fiber::Yield();  // resumed by Step once every list is in
-            tree.walk = nullptr;
-        }
+        if (tree.pending > 0) WaitForLists(tree);
         for (int unit : tree.walkedHere) {
             const UnitLayout& lay = layouts_[size_t(unit)];
             local.clear();
@@ -203,6 +191,83 @@ Hit PuRole::Walk(const Ray& ray, bool anyHit, TraceContext& ctx) {
     return walk.Result();
 }
 
+void PuRole::AskUnit(Tree& tree, RemoteWalk& walk, uint32_t ticket, int unit,
+                     std::vector<Candidate>& local, AuCounters& localCounters) {
+    if (unit == localAu_ && localStore_) {
+        // This rank holds the slices itself (merged roles): no message.
+        local.clear();
+        localStore_->Collect(walk.Frame(), walk.WindowStart(), walk.WindowEnd(), walk.Bricks(),
+                             local, localCounters);
+        walk.Add(local.data(), local.size());
+        ++counters_.localRequests;
+        return;
+    }
+    const Ray& ray = walk.GetRay();
+    ListRequest r;
+    r.ticket = ticket;
+    r.o[0] = ray.origin.x, r.o[1] = ray.origin.y, r.o[2] = ray.origin.z;
+    r.d[0] = ray.dir.x, r.d[1] = ray.dir.y, r.d[2] = ray.dir.z;
+    r.ta = walk.WindowStart();
+    r.tb = walk.WindowEnd();
+    r.flags = walk.Bricks() ? kRequestBricks : 0;
+    outbox_[size_t(unit)].push_back(r);
+    ++owed_[size_t(unit)];
+    ++tree.pending;
+    ++counters_.requests;
+}
+
+void PuRole::WaitForLists(Tree& tree) {
+    tree.waiting = true;
+    ++waitingTrees_;
+    Fiber::Yield();  // resumed by Step once every list is in
+    tree.waiting = false;
+}
+
+void PuRole::WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occluded) {
+    // With the cell cache the PU walks the AUs' boxes itself, one query at a time (Walk).
+    const bool caching = options_.dist.cacheCells > 0 && !layouts_.empty();
+    if (caching || n == 1) {
+        for (size_t i = 0; i < n; ++i) occluded[i] = Walk(rays[i], true, ctx).Valid();
+        return;
+    }
+    const uint32_t slot = running_;  // this fiber's tree (Step sets running_ when it resumes it)
+    Tree& tree = *trees_[slot];
+    for (size_t first = 0; first < n; first += kWalksPerTree) {
+        const size_t count = std::min<size_t>(kWalksPerTree, n - first);
+        std::vector<Candidate>& local = tree.local;
+        AuCounters localCounters;
+        bool going[kWalksPerTree];
+        size_t left = 0;
+        for (size_t w = 0; w < count; ++w) {
+            going[w] = !tree.walks[w].Begin(view_, rays[first + w], true, ctx.counters);
+            left += going[w];
+        }
+        // Round by round: every walk still going asks for its window, the tree waits once for
+        // all the lists, then each tests what came (each walk exact on its own, RemoteWalk).
+        while (left > 0) {
+            for (size_t w = 0; w < count; ++w) {
+                if (!going[w]) continue;
+                ++counters_.windows;
+                RemoteWalk& walk = tree.walks[w];
+                for (int unit : walk.Units()) {
+                    if (tree.firstAu < 0) tree.firstAu = unit;
+                    AskUnit(tree, walk, Ticket(slot, uint32_t(w)), unit, local, localCounters);
+                }
+            }
+            if (tree.pending > 0) WaitForLists(tree);
+            for (size_t w = 0; w < count; ++w) {
+                if (going[w] && tree.walks[w].Advance(ctx.counters)) {
+                    going[w] = false;
+                    --left;
+                }
+            }
+        }
+        for (size_t w = 0; w < count; ++w) occluded[first + w] = tree.walks[w].Result().Valid();
+        ctx.counters.steps += localCounters.steps;
+        ctx.counters.rejectedByFace += localCounters.rejected;
+    }
+}
+
 void PuRole::StartTree(uint32_t k) {
     uint32_t slot;
     if (!freeTrees_.empty()) {
@@ -215,7 +280,7 @@ void PuRole::StartTree(uint32_t k) {
     Tree& t = *trees_[slot];
     t.k = k;
     t.pending = 0;
-    t.walk = nullptr;
+    t.waiting = false;
     t.firstAu = -1;
     t.stats = RenderStats{};
     t.ctx.counters = TraceCounters{};

@@ -57,12 +57,19 @@ public:
     const RenderStats& Stats() const { return stats_; }
     const PuCounters& Counters() const { return counters_; }
 
-    // The ray queries of the trees, on the running fiber (PuAccelerator).
+    // The ray queries of the trees, on the running fiber (PuAccelerator): one, or the
+    // any-hit queries of several rays walked together (the shadow rays of one hit point).
     Hit Walk(const Ray& ray, bool anyHit, TraceContext& ctx);
+    void WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occluded);
 
 private:
     struct Tree;
     void StartTree(uint32_t k);
+    // Sends (or, merged, answers here) walk's request for its window to AU number `unit`.
+    void AskUnit(Tree& tree, RemoteWalk& walk, uint32_t ticket, int unit,
+                 std::vector<Candidate>& local, AuCounters& localCounters);
+    // Suspends the running tree until every list it asked for is in.
+    void WaitForLists(Tree& tree);
     // One request of tree `t` (ticket) answered by AU number `au`.
     void Answered(Tree& t, uint32_t ticket, int au);
     void FinishTree(Tree& tree);
