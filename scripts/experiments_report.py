@@ -45,7 +45,7 @@ def _header_facts(head):
     return keep
 
 
-def _plots(text, folder, part):
+def _plots(text, folder):
     """The images a part's report shows that exist, as paths relative to the report."""
     found = []
     for alt, path in re.findall(r"!\[([^\]]*)\]\(([^)]+)\)", text):
@@ -92,7 +92,7 @@ def write_report(folder, commands):
         if name in commands:
             facts = [f"- Command (this run): `{commands[name]}`"] + [x for x in facts if not x.startswith("- Command")]
         lines += facts + [""]
-        plots = _plots(text, folder, name)
+        plots = _plots(text, folder)
         # The overview plots first: a summary where the part has one, else the first two.
         summary = [p for p in plots if "summary" in p[1]] or plots[:2]
         for alt, p in summary[:3]:

@@ -140,7 +140,7 @@ Hit PuRole::Walk(const Ray& ray, bool anyHit, TraceContext& ctx) {
     if (walk.Begin(view_, ray, anyHit, ctx.counters)) return walk.Result();
     std::vector<Candidate>& local = tree.local;
     AuCounters localCounters;
-    const bool caching = options_.dist.cacheCells > 0 && !layouts_.empty();
+    const bool caching = Caching();
     if (caching && tree.fetched.size() != layouts_.size()) tree.fetched.resize(layouts_.size());
     for (;;) {
         ++counters_.windows;
@@ -225,7 +225,7 @@ void PuRole::WaitForLists(Tree& tree) {
 
 void PuRole::WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occluded) {
     // With the cell cache the PU walks the AUs' boxes itself, one query at a time (Walk).
-    const bool caching = options_.dist.cacheCells > 0 && !layouts_.empty();
+    const bool caching = Caching();
     if (caching || n == 1) {
         for (size_t i = 0; i < n; ++i) occluded[i] = Walk(rays[i], true, ctx).Valid();
         return;

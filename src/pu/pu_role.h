@@ -68,6 +68,8 @@ private:
     // Sends (or, merged, answers here) walk's request for its window to AU number `unit`.
     void AskUnit(Tree& tree, RemoteWalk& walk, uint32_t ticket, int unit,
                  std::vector<Candidate>& local, AuCounters& localCounters);
+    // --cache-cells with the AUs' layouts in hand: the PU walks the AUs' boxes itself.
+    bool Caching() const { return options_.dist.cacheCells > 0 && !layouts_.empty(); }
     // Suspends the running tree until every list it asked for is in.
     void WaitForLists(Tree& tree);
     // One request of tree `t` (ticket) answered by AU number `au`.
