@@ -329,7 +329,7 @@ const std::vector<OptionSpec>& Specs() {
              else if (v == "full") o.dist.topology = Topology::kFull;
              else Bad(n, v, "hypercube or full");
          }},
-        {"--batch", "N", "4096",
+        {"--batch", "N", "512",
          "most object-list requests a PU packs into one message to an AU (the AU answers each "
          "message with one)",
          [](Options& o, auto& n, auto& v) { o.dist.batch = int(ParseInt(n, v, 1, 1 << 20)); }},

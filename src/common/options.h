@@ -40,7 +40,10 @@ struct DistributedOptions {
     Schedule schedule = Schedule::kOnDemand;
     Controller controller = Controller::kReplicated;
     Topology topology = Topology::kHypercube;
-    int batch = 4096;      // most object-list requests (and answers) in one message
+    // Most object-list requests (and answers) in one message. A PU sends a batch as soon as it
+    // is full, so the AU starts on it while the PU runs its other trees: 4096 made a PU send
+    // once a round and wait (np 4 1.3x slower; docs/bench-mpi-batch.md).
+    int batch = 512;
     int inFlight = 2048;   // start rays a PU traces at once
     int cacheCells = 0;    // PU cache of received object lists (0: the pure request scheme)
     int hotSlices = 0;     // --hot-slices N: AUs count candidates per slice; report the N hottest
