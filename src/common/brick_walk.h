@@ -68,8 +68,34 @@ struct FaceLanes {
 };
 constexpr uint8_t kLaneCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
-inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, float tEnter, float tLim,
-                          const SetRayFrame& frame, FaceLanes& out) {
+// What reading a block needs beyond the kind: the box's range of t and the tolerance's
+// terms, broadcast to all four lanes once (per ray, per box, or when a visit lowers the
+// limit) rather than once a block.
+struct BlockRange {
+#if defined(__SSE2__)
+    __m128 tEnter, tLim, oMag, scale;
+    void SetEnter(float t) { tEnter = _mm_set1_ps(t); }
+    void SetLim(float t) { tLim = _mm_set1_ps(t); }
+#else
+    float tEnter, tLim, oMag, scale;
+    void SetEnter(float t) { tEnter = t; }
+    void SetLim(float t) { tLim = t; }
+#endif
+    explicit BlockRange(const SetRayFrame& frame) {
+#if defined(__SSE2__)
+        oMag = _mm_set1_ps(frame.oMag);
+        scale = _mm_set1_ps(frame.scale);
+#else
+        oMag = frame.oMag;
+        scale = frame.scale;
+#endif
+        SetEnter(0.0f);
+        SetLim(0.0f);
+    }
+};
+
+inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const BlockRange& r,
+                          FaceLanes& out) {
 #if defined(__SSE2__)
     const __m128 pos = _mm_load_ps(b.pos);
     const __m128 t = _mm_mul_ps(_mm_sub_ps(pos, k.oa), k.inva);
@@ -77,8 +103,7 @@ inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, float tEnter, f
     // As the one-by-one reading: skipped when t < tEnter, beyond when t > tLim (so a NaN t
     // is in range, as it is there); padding lanes (pos NaN) never are.
     out.inRange = uint32_t(_mm_movemask_ps(_mm_and_ps(
-        _mm_cmpord_ps(pos, pos),
-        _mm_and_ps(_mm_cmpnlt_ps(t, _mm_set1_ps(tEnter)), _mm_cmpngt_ps(t, _mm_set1_ps(tLim))))));
+        _mm_cmpord_ps(pos, pos), _mm_and_ps(_mm_cmpnlt_ps(t, r.tEnter), _mm_cmpngt_ps(t, r.tLim)))));
     if (out.inRange == 0) {
         out.onFace = 0;
         return;
@@ -86,9 +111,9 @@ inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, float tEnter, f
     const __m128 pu = _mm_add_ps(k.ou, _mm_mul_ps(t, k.du));
     const __m128 pv = _mm_add_ps(k.ov, _mm_mul_ps(t, k.dv));
     const __m128 absT = _mm_andnot_ps(_mm_set1_ps(-0.0f), t);
-    const __m128 e = _mm_mul_ps(
-        _mm_set1_ps(kPointRel),
-        _mm_add_ps(_mm_add_ps(_mm_set1_ps(frame.oMag), absT), _mm_set1_ps(frame.scale)));
+    // frame.Tolerance(t), in its order of operations.
+    const __m128 e =
+        _mm_mul_ps(_mm_set1_ps(kPointRel), _mm_add_ps(_mm_add_ps(r.oMag, absT), r.scale));
     // "not less than" and "not greater than", as the one-by-one reading rejects a face only
     // when a comparison says it is off the face.
     const __m128 on = _mm_and_ps(
@@ -102,9 +127,9 @@ inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, float tEnter, f
     for (int l = 0; l < kBlockLanes; ++l) {
         const float t = (b.pos[l] - k.oa) * k.inva;
         out.t[l] = t;
-        if (b.Real(l) && !(t < tEnter) && !(t > tLim)) out.inRange |= 1u << l;
+        if (b.Real(l) && !(t < r.tEnter) && !(t > r.tLim)) out.inRange |= 1u << l;
         const float pu = k.ou + t * k.du, pv = k.ov + t * k.dv;
-        const float e = frame.Tolerance(t);
+        const float e = kPointRel * (r.oMag + std::abs(t) + r.scale);  // frame.Tolerance(t)
         if (!(pu + e < b.u0[l] || pu - e > b.u1[l] || pv + e < b.v0[l] || pv - e > b.v1[l])) {
             out.onFace |= 1u << l;
         }
@@ -166,8 +191,13 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
     const BrickIndex::Fine* fine = nullptr;
     int32_t fineBox = 0;        // the current box's index in its fine grid
     int32_t fineStride[3] = {1, 1, 1};
-    // Enters the fine grid of the current coarse box at the ray's point at t.
-    auto locateFine = [&](float t) {
+    // Enters the fine grid of the current coarse box at the ray's point at t, having crossed
+    // into it along axis `entered` (-1 at the start). Along that axis the point lies on the
+    // side it came through, up to the rounding of the boundary time, so its fine box is the
+    // first one on that side; along an axis of one box there is nothing to look up. (Range
+    // gives the same box in both cases, at more cost: mount's rays enter 4 coarse boxes each,
+    // most of them 1 x 1 x 1.)
+    auto locateFine = [&](float t, int entered) {
         const uint32_t c[3] = {uint32_t(ci[0]), uint32_t(ci[1]), uint32_t(ci[2])};
         fine = &bricks.fine[cg.Index(c)];
         const BoxGrid& g = fine->grid;
@@ -175,9 +205,16 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
         fineStride[2] = int32_t(g.n[0] * g.n[1]);
         fineBox = 0;
         for (int x = 0; x < 3; ++x) {
-            const float p = o[x] + t * d[x];
-            uint32_t k, unused;
-            g.Range(x, p, p, k, unused);
+            uint32_t k = 0;
+            if (g.n[x] == 1) {
+                k = 0;
+            } else if (x == entered) {
+                k = stepOf[x] > 0 ? 0u : g.n[x] - 1;
+            } else {
+                const float p = o[x] + t * d[x];
+                uint32_t unused;
+                g.Range(x, p, p, k, unused);
+            }
             fi[x] = int32_t(k);
             fineBox += int32_t(k) * fineStride[x];
             tf[x] = leave(g, fi[x], x);
@@ -189,8 +226,9 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
         cg.Range(x, p, p, k, unused);
         ci[x] = int32_t(k);
     }
-    locateFine(tFrom);
+    locateFine(tFrom, -1);
     float tEnter = tFrom - tolerance(tFrom);
+    BlockRange range(frame);
 
     // Counted here, not in the caller's counters, so they can live in registers.
     uint64_t visited = 0, nRejected = 0;
@@ -208,7 +246,9 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
                 ci[2], fi[0], fi[1], fi[2], tEnter, tExit);
         }
         // A blank box (5.5.3) costs one comparison.
-        for (int q = contents.Empty(box) ? nKinds : 0; q < nKinds; ++q) {
+        const bool blank = contents.Empty(box);
+        if (!blank) range.SetEnter(tEnter);
+        for (int q = blank ? nKinds : 0; q < nKinds; ++q) {
             const KindRead& k = reads[q];
             // In the order this ray crosses them (set_bricks.cpp), so the crossing t does not
             // decrease along a list (subtracting oa and multiplying by inva, rounded, are
@@ -219,10 +259,11 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
             const FaceBlock* b;
             const FaceBlock* end;
             contents.Faces(box, k.kind, b, end);
+            float tLim = std::min(tExit, limit);
+            range.SetLim(tLim);
             for (; b != end; ++b) {
-                float tLim = std::min(tExit, limit);
                 FaceLanes lanes;
-                ReadFaceBlock(*b, k, tEnter, tLim, frame, lanes);
+                ReadFaceBlock(*b, k, range, lanes);
                 uint32_t pending = lanes.inRange;  // crossed within the box's range, by lane
                 while (pending != 0) {
                     const uint32_t crossed = pending & lanes.onFace;
@@ -243,6 +284,7 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
                     }
                     if (limit < tLim) {
                         tLim = limit;
+                        range.SetLim(tLim);
                         for (int m = l + 1; m < kBlockLanes; ++m) {
                             if (lanes.t[m] > tLim) pending &= ~(1u << m);
                         }
@@ -269,7 +311,7 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
             continue;
         }
         ci[x] = kc;
-        locateFine(tExit);
+        locateFine(tExit, x);
     }
 done:
     steps += visited;
