@@ -195,9 +195,14 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
     // into it along axis `entered` (-1 at the start). Along that axis the point lies on the
     // side it came through, up to the rounding of the boundary time, so its fine box is the
     // first one on that side; along an axis of one box there is nothing to look up. (Range
-    // gives the same box in both cases, at more cost: mount's rays enter 4 coarse boxes each,
-    // most of them 1 x 1 x 1.)
+    // gives the same box in both cases, at more cost: mount's rays enter 5 coarse boxes each,
+    // 3.4 of them 1 x 1 x 1.) Along an axis other than `entered` the ray stays in its row of
+    // coarse boxes, and a fine grid of one box along it has the row's sides there (both
+    // grids' lo and size on that axis are the row's, bit for bit: BuildBrickIndex), so when
+    // the last grid had one box along it too the ray leaves at the t it had: tf is kept (and
+    // a kInf of the grid's edge with it).
     auto locateFine = [&](float t, int entered) {
+        const BoxGrid* last = fine != nullptr ? &fine->grid : nullptr;
         const uint32_t c[3] = {uint32_t(ci[0]), uint32_t(ci[1]), uint32_t(ci[2])};
         fine = &bricks.fine[cg.Index(c)];
         const BoxGrid& g = fine->grid;
@@ -207,7 +212,10 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
         for (int x = 0; x < 3; ++x) {
             uint32_t k = 0;
             if (g.n[x] == 1) {
-                k = 0;
+                fi[x] = 0;
+                if (x != entered && last != nullptr && last->n[x] == 1) continue;
+                tf[x] = leave(g, 0, x);
+                continue;
             } else if (x == entered) {
                 k = stepOf[x] > 0 ? 0u : g.n[x] - 1;
             } else {
