@@ -355,39 +355,47 @@ void PuRole::FlushRequests(bool all) {
     const size_t batch = size_t(std::max(1, options_.dist.batch));
     for (size_t unit = 0; unit < boxOutbox_.size(); ++unit) {
         std::vector<BoxRequest>& box = boxOutbox_[unit];
-        while (box.size() >= batch || (all && !box.empty())) {
+        // Messages from the front, the sent part erased once (not once a message).
+        size_t sent = 0;
+        while (box.size() - sent >= batch || (all && box.size() > sent)) {
             // Box requests go to the AU directly: the PU knows its boxes from its layout.
-            const size_t n = std::min(box.size(), batch);
+            const size_t n = std::min(box.size() - sent, batch);
             router_.Send(layout_.aus[unit], kMsgBoxRequest, uint32_t(router_.Rank()), uint32_t(n),
-                         box.data(), n * sizeof(BoxRequest));
+                         box.data() + sent, n * sizeof(BoxRequest));
             ++counters_.requestMessages;
-            box.erase(box.begin(), box.begin() + long(n));
+            sent += n;
         }
+        box.erase(box.begin(), box.begin() + long(sent));
     }
     for (size_t unit = 0; unit < outbox_.size(); ++unit) {
         std::vector<ListRequest>& box = outbox_[unit];
-        while (box.size() >= batch || (all && !box.empty())) {
-            const size_t n = std::min(box.size(), batch);
+        size_t sent = 0;
+        while (box.size() - sent >= batch || (all && box.size() > sent)) {
+            const size_t n = std::min(box.size() - sent, batch);
             const int au = layout_.aus[unit];
             if (layout_.controller >= 0) {
                 router_.Send(layout_.controller, kMsgControllerRequest, uint32_t(au), uint32_t(n),
-                             box.data(), n * sizeof(ListRequest));
+                             box.data() + sent, n * sizeof(ListRequest));
             } else {
-                router_.Send(au, kMsgListRequest, uint32_t(router_.Rank()), uint32_t(n), box.data(),
-                             n * sizeof(ListRequest));
+                router_.Send(au, kMsgListRequest, uint32_t(router_.Rank()), uint32_t(n),
+                             box.data() + sent, n * sizeof(ListRequest));
             }
             ++counters_.requestMessages;
-            box.erase(box.begin(), box.begin() + long(n));
+            sent += n;
         }
+        box.erase(box.begin(), box.begin() + long(sent));
     }
 }
 
 void PuRole::FlushResults(bool all) {
-    while (results_.size() >= kResultsPerMessage || (all && !results_.empty())) {
-        const size_t n = std::min(results_.size(), kResultsPerMessage);
-        router_.Send(0, kMsgResults, 0, uint32_t(n), results_.data(), n * sizeof(PointResult));
-        results_.erase(results_.begin(), results_.begin() + long(n));
+    size_t sent = 0;
+    while (results_.size() - sent >= kResultsPerMessage || (all && results_.size() > sent)) {
+        const size_t n = std::min(results_.size() - sent, kResultsPerMessage);
+        router_.Send(0, kMsgResults, 0, uint32_t(n), results_.data() + sent,
+                     n * sizeof(PointResult));
+        sent += n;
     }
+    results_.erase(results_.begin(), results_.begin() + long(sent));
 }
 
 void PuRole::AskForWork() {
