@@ -1,5 +1,6 @@
 #include "pu/fiber.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -57,8 +58,7 @@ setmpi_fiber_trampoline:
 )");
 
 struct Fiber::Context {
-    void* fiberSp = nullptr;
-    void* callerSp = nullptr;
+    void* callerSp = nullptr;  // the fiber's own is Fiber::savedSp_
 };
 #else
 struct Fiber::Context {
@@ -110,7 +110,7 @@ void Fiber::Start(std::function<void()> body) {
     sp[5] = 0;                                                  // rbx
     sp[6] = 0;                                                  // rbp
     sp[7] = reinterpret_cast<uint64_t>(&setmpi_fiber_trampoline);  // return address
-    ctx_->fiberSp = sp;
+    savedSp_ = sp;
 #else
     getcontext(&ctx_->fiber);
     ctx_->fiber.uc_stack.ss_sp = stack_.get();
@@ -130,7 +130,7 @@ void Fiber::Resume() {
     Fiber* previous = current;
     current = this;
 #if SETMPI_FIBER_ASM
-    setmpi_switch_stack(&ctx_->callerSp, ctx_->fiberSp);
+    setmpi_switch_stack(&ctx_->callerSp, savedSp_);
 #else
     swapcontext(&ctx_->caller, &ctx_->fiber);
 #endif
@@ -142,11 +142,22 @@ void Fiber::Resume() {
     }
 }
 
+void Fiber::Prefetch(size_t bytes) const {
+#if SETMPI_FIBER_ASM
+    if (finished_ || savedSp_ == nullptr) return;
+    const char* sp = static_cast<const char*>(savedSp_);
+    const char* end = std::min<const char*>(stack_.get() + stackBytes_, sp + bytes);
+    for (const char* p = sp; p < end; p += 64) __builtin_prefetch(p, 1, 3);
+#else
+    (void)bytes;
+#endif
+}
+
 void Fiber::Yield() {
     Fiber* self = current;
     if (!self) throw std::logic_error("Fiber::Yield outside a fiber");
 #if SETMPI_FIBER_ASM
-    setmpi_switch_stack(&self->ctx_->fiberSp, self->ctx_->callerSp);
+    setmpi_switch_stack(&self->savedSp_, self->ctx_->callerSp);
 #else
     swapcontext(&self->ctx_->fiber, &self->ctx_->caller);
 #endif

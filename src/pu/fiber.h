@@ -30,6 +30,11 @@ public:
     bool Finished() const { return finished_; }
     // From inside a running fiber: back to whoever resumed it.
     static void Yield();
+    // Asks the caches for the top `bytes` of the stack a suspended fiber will resume on, so a
+    // scheduler can fetch the next fiber's frames while it runs this one (a PU's fibers are
+    // thousands, their stacks cold by the time they run again). A no-op without the
+    // assembly switch.
+    void Prefetch(size_t bytes) const;
     // The fiber running now, or null on the scheduler's own stack.
     static Fiber* Current();
 
@@ -40,6 +45,7 @@ private:
     std::unique_ptr<char[]> stack_;
     size_t stackBytes_;
     std::unique_ptr<Context> ctx_;
+    void* savedSp_ = nullptr;  // the assembly switch's saved stack pointer, kept here for Prefetch
     std::function<void()> body_;
     std::exception_ptr error_;
     bool finished_ = true;

@@ -26,6 +26,10 @@ private:
     PuRole& pu_;
 };
 
+// What a PU fetches ahead of resuming a tree: the start of the tree's state, and the top of
+// its fiber's stack (a suspended tree's frames take about 2 KB on average, at most 6.5 KB).
+constexpr size_t kTreePrefetchBytes = 512, kStackPrefetchBytes = 2048;
+
 // Results go back in messages of this many start rays (or fewer when the PU runs dry).
 constexpr size_t kResultsPerMessage = 64;
 
@@ -325,7 +329,17 @@ bool PuRole::Step() {
     while (!ready_.empty()) {
         std::vector<uint32_t> batch;
         batch.swap(ready_);
-        for (uint32_t slot : batch) {
+        for (size_t i = 0; i < batch.size(); ++i) {
+            // Fetch ahead what the trees after this one resume on: two ahead the tree itself
+            // (its fiber, counters and first walk), one ahead the top of its stack, whose
+            // address the tree holds. Thousands of trees leave each one cold in the caches
+            // by the time it runs again (docs/performance.md, session 5).
+            if (i + 2 < batch.size()) {
+                const char* next = reinterpret_cast<const char*>(trees_[batch[i + 2]].get());
+                for (size_t b = 0; b < kTreePrefetchBytes; b += 64) __builtin_prefetch(next + b, 1, 3);
+            }
+            if (i + 1 < batch.size()) trees_[batch[i + 1]]->fiber.Prefetch(kStackPrefetchBytes);
+            const uint32_t slot = batch[i];
             running_ = slot;
             Tree& t = *trees_[slot];
             t.fiber.Resume();
