@@ -349,7 +349,7 @@ const std::vector<OptionSpec>& Specs() {
         {"--timeout", "S", "120",
          "watchdog: a rank waiting S seconds without a message ends the job, naming who is silent",
          [](Options& o, auto& n, auto& v) { o.dist.timeoutSeconds = ParseDoubleIn(n, v, 0.1, 1e6); }},
-        {"--backoff", "MIN,MAX", "30,300",
+        {"--backoff", "MIN,MAX", "50,500",
          "a rank with nothing to do sleeps MIN microseconds, then twice as long each time up to "
          "MAX, until a message comes (longer: less CPU spent waiting, more latency)",
          [](Options& o, auto& n, auto& v) {

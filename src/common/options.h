@@ -49,7 +49,9 @@ struct DistributedOptions {
     int hotSlices = 0;     // --hot-slices N: AUs count candidates per slice; report the N hottest
     float firstWindow = 0.5f;
     double timeoutSeconds = 120.0;  // watchdog: no message for this long while waiting
-    int backoffMinUs = 30, backoffMaxUs = 300;  // a waiting rank's sleeps
+    // A waiting rank's sleeps: 50-500 us since the PUs got faster (prefetching) and waited
+    // more, up to 11% of the CPU at 30-300 (docs/bench-mpi-backoff.md).
+    int backoffMinUs = 50, backoffMaxUs = 500;
     FaultKind fault = FaultKind::kNone;
     int faultRank = -1;
     uint64_t faultAfterSends = 0;
