@@ -1,5 +1,6 @@
 // Fibers (src/pu/fiber.cpp): bodies interleave at Yield and keep their own stacks; finished
-// fibers restart; exceptions reach the resumer; floating-point state survives the switches.
+// fibers restart; exceptions reach the resumer; floating-point state survives the switches;
+// prefetching a fiber's stack changes nothing.
 #include "pu/fiber.h"
 
 #include <gtest/gtest.h>
@@ -55,6 +56,27 @@ TEST(Fiber, InterleaveAndKeepTheirStacks) {
     a.Resume();
     EXPECT_EQ(ran, 2);
     EXPECT_TRUE(a.Finished());
+}
+
+// Prefetch is only a hint to the caches: in every state of a fiber (never started,
+// suspended deep in a recursion, finished) it must leave the fiber's stack and result as
+// they were, including asking for more bytes than the stack holds above its pointer.
+TEST(Fiber, PrefetchInEveryStateChangesNothing) {
+    std::vector<int> withLog, withoutLog;
+    double with = 0, without = 0;
+    Fiber a(64 * 1024), b(64 * 1024);
+    a.Prefetch(2048);
+    a.Start([&] { with = Recurse(12, withLog, 1); });
+    b.Start([&] { without = Recurse(12, withoutLog, 1); });
+    while (!a.Finished()) {
+        a.Prefetch(2048);
+        a.Prefetch(1 << 20);
+        a.Resume();
+    }
+    while (!b.Finished()) b.Resume();
+    a.Prefetch(2048);
+    EXPECT_EQ(with, without);
+    EXPECT_EQ(withLog, withoutLog);
 }
 
 TEST(Fiber, ExceptionsReachTheResumer) {
