@@ -333,7 +333,7 @@ const std::vector<OptionSpec>& Specs() {
          "most object-list requests a PU packs into one message to an AU (the AU answers each "
          "message with one)",
          [](Options& o, auto& n, auto& v) { o.dist.batch = int(ParseInt(n, v, 1, 1 << 20)); }},
-        {"--in-flight", "N", "2048", "start rays (intensity trees) a PU traces at once",
+        {"--in-flight", "N", "4096", "start rays (intensity trees) a PU traces at once",
          [](Options& o, auto& n, auto& v) { o.dist.inFlight = int(ParseInt(n, v, 1, 1 << 16)); }},
         {"--cache-cells", "N", "0",
          "PU cache of received object lists, N lists (0: the dissertation's pure request scheme)",

@@ -44,7 +44,9 @@ struct DistributedOptions {
     // is full, so the AU starts on it while the PU runs its other trees: 4096 made a PU send
     // once a round and wait (np 4 1.3x slower; docs/bench-mpi-batch.md).
     int batch = 512;
-    int inFlight = 2048;   // start rays a PU traces at once
+    // Start rays a PU traces at once: 4096 since the PUs prefetch their next trees, which
+    // halves the CPU spent waiting at the wall time of 2048 (docs/bench-mpi-inflight.md).
+    int inFlight = 4096;
     int cacheCells = 0;    // PU cache of received object lists (0: the pure request scheme)
     int hotSlices = 0;     // --hot-slices N: AUs count candidates per slice; report the N hottest
     float firstWindow = 0.5f;
