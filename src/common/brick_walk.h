@@ -76,22 +76,16 @@ struct BlockRange {
     __m128 tEnter, tLim, oMag, scale;
     void SetEnter(float t) { tEnter = _mm_set1_ps(t); }
     void SetLim(float t) { tLim = _mm_set1_ps(t); }
+    explicit BlockRange(const SetRayFrame& frame)
+        : tEnter(_mm_setzero_ps()), tLim(_mm_setzero_ps()), oMag(_mm_set1_ps(frame.oMag)),
+          scale(_mm_set1_ps(frame.scale)) {}
 #else
-    float tEnter, tLim, oMag, scale;
+    float tEnter = 0, tLim = 0;
+    const SetRayFrame* frame;  // its Tolerance, lane by lane
     void SetEnter(float t) { tEnter = t; }
     void SetLim(float t) { tLim = t; }
+    explicit BlockRange(const SetRayFrame& f) : frame(&f) {}
 #endif
-    explicit BlockRange(const SetRayFrame& frame) {
-#if defined(__SSE2__)
-        oMag = _mm_set1_ps(frame.oMag);
-        scale = _mm_set1_ps(frame.scale);
-#else
-        oMag = frame.oMag;
-        scale = frame.scale;
-#endif
-        SetEnter(0.0f);
-        SetLim(0.0f);
-    }
 };
 
 inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const BlockRange& r,
@@ -129,7 +123,7 @@ inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const BlockRang
         out.t[l] = t;
         if (b.Real(l) && !(t < r.tEnter) && !(t > r.tLim)) out.inRange |= 1u << l;
         const float pu = k.ou + t * k.du, pv = k.ov + t * k.dv;
-        const float e = kPointRel * (r.oMag + std::abs(t) + r.scale);  // frame.Tolerance(t)
+        const float e = r.frame->Tolerance(t);
         if (!(pu + e < b.u0[l] || pu - e > b.u1[l] || pv + e < b.v0[l] || pv - e > b.v1[l])) {
             out.onFace |= 1u << l;
         }
@@ -210,13 +204,13 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
         fineStride[2] = int32_t(g.n[0] * g.n[1]);
         fineBox = 0;
         for (int x = 0; x < 3; ++x) {
-            uint32_t k = 0;
             if (g.n[x] == 1) {
                 fi[x] = 0;
-                if (x != entered && last != nullptr && last->n[x] == 1) continue;
-                tf[x] = leave(g, 0, x);
+                if (x == entered || last == nullptr || last->n[x] != 1) tf[x] = leave(g, 0, x);
                 continue;
-            } else if (x == entered) {
+            }
+            uint32_t k;
+            if (x == entered) {
                 k = stepOf[x] > 0 ? 0u : g.n[x] - 1;
             } else {
                 const float p = o[x] + t * d[x];
