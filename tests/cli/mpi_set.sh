@@ -62,6 +62,18 @@ assert m["aus"] == 2 and m["aus_used"] == 1 and m["aus_empty"] == 1, m
 assert m["topology"] == "full" and all(r["forwards"] == 0 for r in m["per_rank"]), m["topology"]
 PY
 
+# The progress bar under mpirun counts the rays the results carry: its rate is not zero. The
+# render is long enough (about 2 s here) for the bar, which waits a second, to be drawn.
+mpirun_cmd -np 4 "$SET_MPI" "$scene" --spd --res 768x768 --progress -o bar.exr >/dev/null 2>bar.txt
+rate=$(tr '\r' '\n' <bar.txt | grep -a 'took' | tail -1 | sed -E 's/.* ([0-9.]+) Mrays\/s.*/\1/')
+if [[ -z $rate ]]; then
+    fail "no final progress line under mpirun: $(tr '\r' '\n' <bar.txt | tail -c 300)"
+elif python3 -c "import sys; sys.exit(0 if float('$rate') > 0 else 1)"; then
+    pass "progress bar under mpirun shows $rate Mrays/s"
+else
+    fail "progress bar under mpirun shows $rate Mrays/s"
+fi
+
 # Layouts that cannot work: exit 2 with what would.
 expect_exit 2 "np 3 (not a power of two)" -- mpirun_cmd -np 3 "$SET_MPI" "$scene" "${common[@]}" -o x.exr
 expect_stderr "power of two" "np 3 names the rule"
