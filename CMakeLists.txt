@@ -32,21 +32,22 @@ if(SET_SANITIZE)
   target_link_options(set_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
-execute_process(COMMAND git rev-parse --short HEAD
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE SET_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT SET_GIT_COMMIT)
-  set(SET_GIT_COMMIT "unknown")
-endif()
+# The commit the binary is built from, read at every build (cmake/git_commit.cmake).
+set(SET_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(set_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUT=${SET_GENERATED_DIR}/set_git_commit.h -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${SET_GENERATED_DIR}/set_git_commit.h
+  COMMENT "Reading the git commit")
 
 # The geometry and rendering core: never includes <mpi.h>.
 file(GLOB SET_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/common/*.cpp)
 add_library(set_common STATIC ${SET_COMMON_SOURCES})
-target_include_directories(set_common PUBLIC ${CMAKE_SOURCE_DIR}/src/common)
+target_include_directories(set_common PUBLIC ${CMAKE_SOURCE_DIR}/src/common ${SET_GENERATED_DIR})
+add_dependencies(set_common set_git_commit)
 target_compile_definitions(set_common PUBLIC
   GLM_FORCE_XYZW_ONLY
   SET_VERSION="${PROJECT_VERSION}"
-  SET_GIT_COMMIT="${SET_GIT_COMMIT}"
   SET_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(set_common
   PUBLIC set_flags glm::glm Threads::Threads

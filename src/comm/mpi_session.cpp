@@ -3,12 +3,27 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <thread>
 
 namespace setmpi {
 
+bool LaunchedByMpi() {
+    // Open MPI's mpirun, PMIx launchers (Open MPI 5, Slurm with --mpi=pmix), PMI-1/2
+    // launchers (MPICH's hydra, Slurm's srun), and any Slurm job step.
+    for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE",
+                             "SLURM_PROCID"}) {
+        if (std::getenv(name)) return true;
+    }
+    return false;
+}
+
 MpiSession::MpiSession(int& argc, char**& argv) {
+    // A process started without a launcher is one rank: MPI's singleton start-up (it starts a
+    // runtime daemon) would add about 0.3 s to every single-process run, --help included.
+    if (!LaunchedByMpi()) return;
+    initialised_ = true;
     int provided = 0;
     CheckMpi(MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
     // Errors come back as codes, so they can be reported with the call, rank and role.
@@ -18,6 +33,7 @@ MpiSession::MpiSession(int& argc, char**& argv) {
 }
 
 MpiSession::~MpiSession() {
+    if (!initialised_) return;
     int finalized = 0;
     MPI_Finalized(&finalized);
     if (!finalized) MPI_Finalize();
@@ -30,6 +46,7 @@ std::string MpiSession::Prefix() const {
 void MpiSession::Abort(const std::string& why, int code) const {
     std::fprintf(stderr, "%s fatal: %s\n", Prefix().c_str(), why.c_str());
     std::fflush(stderr);
+    if (!initialised_) std::exit(code);
     MPI_Abort(MPI_COMM_WORLD, code);
     std::abort();
 }

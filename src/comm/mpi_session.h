@@ -10,8 +10,14 @@
 
 namespace setmpi {
 
+// Whether a launcher (mpirun, srun, hydra) started this process, read from the environment
+// it sets.
+bool LaunchedByMpi();
+
 class MpiSession {
 public:
+    // Initialises MPI when a launcher started the process; otherwise the process is rank 0
+    // of 1 and MPI is never called.
     MpiSession(int& argc, char**& argv);
     ~MpiSession();
     MpiSession(const MpiSession&) = delete;
@@ -27,6 +33,7 @@ public:
     [[noreturn]] void Abort(const std::string& why, int code) const;
 
 private:
+    bool initialised_ = false;
     int rank_ = 0;
     int size_ = 1;
     std::string role_ = "host";

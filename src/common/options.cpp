@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "errors.h"
+#include "set_git_commit.h"
 #include "set_marks.h"
 
 namespace setmpi {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "json_writer.h"
+#include "set_git_commit.h"
 #include "walk_log.h"
 
 namespace setmpi {

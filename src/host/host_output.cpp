@@ -6,6 +6,7 @@
 #include "hits_io.h"
 #include "image.h"
 #include "json_writer.h"
+#include "set_git_commit.h"
 #include "png_io.h"
 
 namespace setmpi {

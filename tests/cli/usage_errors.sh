@@ -13,6 +13,17 @@ expect_exit 0 "--help" -- "$SET_MPI" --help && {
     grep -q "\[set\]" out.txt || fail "--help does not show the default of --accel"
 }
 expect_exit 0 "--version" -- "$SET_MPI" --version && grep -q "set_mpi" out.txt || fail "--version text"
+# The commit is read at build time, not when CMake configured: it is the source tree's HEAD
+# (a binary older than the last commit fails here: rebuild before testing).
+if head=$(git -C "$SRC" rev-parse --short HEAD 2>/dev/null); then
+    grep -q "commit $head" out.txt && pass "--version names HEAD ($head)" \
+        || fail "--version names another commit than HEAD $head: $(head -1 out.txt)"
+fi
+# Without a launcher the process is one rank and never starts MPI: a broken MPI setting that
+# would make MPI_Init fail does not stop a single-process render.
+expect_exit 0 "single process without MPI" -- env -u OMPI_COMM_WORLD_SIZE -u PMIX_RANK -u PMI_RANK \
+    -u PMI_SIZE -u SLURM_PROCID OMPI_MCA_pml=no-such-component "$SET_MPI" "$scene" --res 8x8 -q -o nompi.exr
+rm -f nompi.exr nompi.png
 
 expect_exit 2 "unknown option" -- "$SET_MPI" "$scene" --frobnicate
 expect_stderr "unknown option --frobnicate" "unknown option named"

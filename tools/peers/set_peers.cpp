@@ -35,6 +35,7 @@
 #include "options.h"
 #include "primitives.h"
 #include "scene_setup.h"
+#include "set_git_commit.h"
 
 namespace setmpi {
 namespace {
