@@ -10,8 +10,10 @@ namespace setmpi {
 // Malformed or impossible input in a file: "file:line: message".
 class InputError : public std::runtime_error {
 public:
+    // Line 0: the file as a whole (it cannot be opened, it is empty), so no line is named.
     InputError(const std::string& file, int line, const std::string& message)
-        : std::runtime_error(file + ":" + std::to_string(line) + ": " + message),
+        : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                             ": " + message),
           file_(file),
           line_(line) {}
     const std::string& File() const { return file_; }

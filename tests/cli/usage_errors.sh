@@ -60,6 +60,8 @@ expect_no_files "bad values"
 
 expect_exit 2 "missing scene file" -- "$SET_MPI" does-not-exist.nff
 expect_stderr "does-not-exist.nff" "missing file named"
+# The file as a whole is at fault: no line number (there used to be a ":0:").
+expect_stderr "does-not-exist.nff: cannot open: No such file" "missing file: no line named"
 
 printf 'v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 8 8\ns 0 0 0 nan\n' > input_bad.nff
 expect_exit 2 "NaN radius" -- "$SET_MPI" input_bad.nff
