@@ -288,9 +288,11 @@ void PuRole::StartTree(uint32_t k) {
     t.firstAu = -1;
     t.stats = RenderStats{};
     t.ctx.counters = TraceCounters{};
-    const int gw = frame_.GridWidth();
-    t.fiber.Start([this, &t, k, gw] {
-        renderer_->TracePoint(int(k % uint32_t(gw)), int(k / uint32_t(gw)), buffers_, t.ctx, t.stats);
+    // Two pointers only: std::function keeps them in place instead of allocating a closure for
+    // every start ray.
+    t.fiber.Start([this, &t] {
+        const uint32_t gw = uint32_t(frame_.GridWidth());
+        renderer_->TracePoint(int(t.k % gw), int(t.k / gw), buffers_, t.ctx, t.stats);
     });
     ready_.push_back(slot);
     ++counters_.startRays;
