@@ -47,7 +47,9 @@ protected:
             std::string what = e.what();
             EXPECT_EQ(e.File(), path);
             EXPECT_EQ(e.Line(), line) << what;
-            EXPECT_NE(what.find(":" + std::to_string(line) + ":"), std::string::npos) << what;
+            // Line 0 is the file as a whole: the message names no line.
+            const std::string where = line > 0 ? ":" + std::to_string(line) + ":" : path + ": ";
+            EXPECT_NE(what.find(where), std::string::npos) << what;
             EXPECT_EQ(what.find('\n'), std::string::npos) << "message is not one line: " << what;
             if (!fragment.empty()) {
                 EXPECT_NE(what.find(fragment), std::string::npos) << what;
