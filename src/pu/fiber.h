@@ -42,8 +42,13 @@ private:
     struct Context;
     static void Entry(Fiber* self);
 
-    std::unique_ptr<char[]> stack_;
+    // Grows the buffer the frames are copied out to (assembly switch) to hold `bytes`.
+    void SaveRoom(size_t bytes);
+
+    std::unique_ptr<char[]> stack_;  // the ucontext fallback's own stack
     size_t stackBytes_;
+    std::unique_ptr<char[]> saved_;  // the assembly switch's copy of the frames in use
+    size_t savedCapacity_ = 0, savedBytes_ = 0;
     std::unique_ptr<Context> ctx_;
     void* savedSp_ = nullptr;  // the assembly switch's saved stack pointer, kept here for Prefetch
     std::function<void()> body_;
