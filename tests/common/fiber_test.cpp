@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -113,6 +114,68 @@ TEST(Fiber, FloatingPointAcrossSwitches) {
     }
     EXPECT_EQ(x, y);
 }
+
+// Many fibers share one run stack (the assembly switch copies each one's frames out and back
+// in): a frame's address, taken before a yield, still holds the fiber's own value after the
+// others have run, whatever their depths; and resumed in another order than started.
+// Yields five times at `depth` more frames down, adding one through `where` after each.
+void YieldAtDepth(int depth, volatile long* where) {
+    volatile long pad[32];
+    pad[0] = depth;
+    if (depth > 0) {
+        YieldAtDepth(depth - 1, where);
+        *where = *where + pad[0] - depth;  // pad survived the yields below: adds 0
+        return;
+    }
+    for (int round = 0; round < 5; ++round) {
+        Fiber::Yield();
+        *where = *where + 1;
+    }
+}
+
+TEST(Fiber, FramesKeepTheirAddressesAndValues) {
+    constexpr int kFibers = 32;
+    std::vector<std::unique_ptr<Fiber>> fibers;
+    std::vector<long> seen(kFibers, -1);
+    for (int i = 0; i < kFibers; ++i) {
+        fibers.push_back(std::make_unique<Fiber>(64 * 1024));
+        fibers.back()->Start([i, &seen] {
+            volatile long mine[16];
+            for (auto& x : mine) x = 1000 * i;
+            // Through an address taken before the yields, at one of five stack depths.
+            YieldAtDepth(i % 5, &mine[3]);
+            seen[size_t(i)] = mine[3] + mine[0];
+        });
+    }
+    for (int round = 0; round <= 5; ++round) {
+        for (int i = kFibers - 1; i >= 0; --i) fibers[size_t(i)]->Resume();  // reversed
+    }
+    for (int i = 0; i < kFibers; ++i) {
+        EXPECT_TRUE(fibers[size_t(i)]->Finished());
+        EXPECT_EQ(seen[size_t(i)], 2000 * i + 5) << "fiber " << i;
+    }
+}
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+// With one run stack a fiber cannot resume another: it would overwrite its own frames.
+TEST(Fiber, ResumingFromInsideAFiberIsRefused) {
+    Fiber outer(64 * 1024), inner(64 * 1024);
+    bool refused = false;
+    inner.Start([] {});
+    outer.Start([&] {
+        try {
+            inner.Resume();
+        } catch (const std::logic_error&) {
+            refused = true;
+        }
+    });
+    outer.Resume();
+    EXPECT_TRUE(refused);
+    EXPECT_TRUE(outer.Finished());
+    inner.Resume();
+    EXPECT_TRUE(inner.Finished());
+}
+#endif
 
 }  // namespace
 }  // namespace setmpi
