@@ -74,6 +74,12 @@ private:
     // `weight` is the branch's share of the pixel (1 for the eye ray), for --cutoff.
     Vec3 Shade(const Ray& ray, const Hit& hit, int depth, float weight, TraceContext& ctx,
                RenderStats& stats) const;
+    // Adds to `c` the Lambert and Phong terms of the lights seen from hit point p (shadow
+    // rays cast, in light order), as Shade's first part.
+    [[gnu::noinline]] void AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing,
+                                          const Vec3& nLight, const Vec3& toViewer,
+                                          const Material& m, int32_t primId, Vec3& c,
+                                          TraceContext& ctx, RenderStats& stats) const;
     // Traces a reflected or refracted ray and shades it at `depth`.
     Vec3 TraceSecondaryRay(const Ray& ray, int depth, float weight, TraceContext& ctx,
                            RenderStats& stats, bool refracted) const;

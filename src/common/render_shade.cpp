@@ -38,27 +38,14 @@ Vec3 Renderer::TraceSecondaryRay(const Ray& ray, int depth, float weight, TraceC
     return Shade(ray, hit, depth, weight, ctx, stats);
 }
 
-Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
-                     TraceContext& ctx, RenderStats& stats) const {
-    if (!hit.Valid()) return scene_.background;
-    const uint32_t id = uint32_t(hit.primId);
-    const PrimRef& ref = scene_.prims[id];
-    const Material& m = scene_.materials[ref.material];
-    const Vec3 p = ray.origin + hit.t * ray.dir;
-    const Vec3 ng = GeometricNormal(scene_, id, p);  // outward, or the front face's
-    const bool front = glm::dot(ng, ray.dir) < 0.0f;
-    const Vec3 ns = ShadingNormal(scene_, id, p, ng);
-    const bool transmitter = m.transmittance > 0.0f;
-    // Shading faces the arriving ray (a back-face hit of a two-sided surface flips it). The
-    // test of whether a light can be seen (no shadow ray when N.L <= 0) takes that normal too,
-    // or with --shadow-normal outward a transmitter's outward normal also for hits from
-    // inside. The facing normal reproduces the published SPD shadow-ray counts (mount 414,535
-    // against 412,922; outward gives 363,338); see docs/spd.md.
-    const Vec3 nFacing = front ? ns : -ns;
-    const Vec3 nLight = (transmitter && options_.shadowNormal == ShadowNormal::kOutward) ? ns
-                                                                                        : nFacing;
-    const Vec3 toViewer = -ray.dir;
-    Vec3 c = 0.1f * m.color;  // ambient
+// Its own function, not inlined, so that the shadow-ray arrays below live only while the
+// lights are shaded: a distributed PU copies a suspended tree's frames out and back in
+// (src/pu/fiber.cpp), and Shade's frame stays small through the reflection and refraction
+// recursion.
+void Renderer::AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing,
+                              const Vec3& nLight, const Vec3& toViewer, const Material& m,
+                              int32_t primId, Vec3& c, TraceContext& ctx,
+                              RenderStats& stats) const {
     // The lights a few at a time: first the shadow rays of those in front of the surface,
     // asked together (Accelerator::OccludedMany: a distributed PU walks them in the same rounds
     // of messages), then each seen light's term, in light order as one by one.
@@ -86,7 +73,7 @@ Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
             }
             // Leave on the light's side of the surface.
             const Vec3 side = glm::dot(ng, l) > 0.0f ? ng : -ng;
-            const Vec3 start = LeavingPoint(scene_, p, side, hit.primId);
+            const Vec3 start = LeavingPoint(scene_, p, side, primId);
             if (!ShadowRay(start, li, shadows[nRays])) continue;
             toward[j] = l;
             cosine[j] = nl;
@@ -110,6 +97,30 @@ Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
             c += (m.kd * nl * m.color + m.ks * spec * Vec3(1.0f)) * lightIntensity_[li];
         }
     }
+}
+
+Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
+                     TraceContext& ctx, RenderStats& stats) const {
+    if (!hit.Valid()) return scene_.background;
+    const uint32_t id = uint32_t(hit.primId);
+    const PrimRef& ref = scene_.prims[id];
+    const Material& m = scene_.materials[ref.material];
+    const Vec3 p = ray.origin + hit.t * ray.dir;
+    const Vec3 ng = GeometricNormal(scene_, id, p);  // outward, or the front face's
+    const bool front = glm::dot(ng, ray.dir) < 0.0f;
+    const Vec3 ns = ShadingNormal(scene_, id, p, ng);
+    const bool transmitter = m.transmittance > 0.0f;
+    // Shading faces the arriving ray (a back-face hit of a two-sided surface flips it). The
+    // test of whether a light can be seen (no shadow ray when N.L <= 0) takes that normal too,
+    // or with --shadow-normal outward a transmitter's outward normal also for hits from
+    // inside. The facing normal reproduces the published SPD shadow-ray counts (mount 414,535
+    // against 412,922; outward gives 363,338); see docs/spd.md.
+    const Vec3 nFacing = front ? ns : -ns;
+    const Vec3 nLight = (transmitter && options_.shadowNormal == ShadowNormal::kOutward) ? ns
+                                                                                        : nFacing;
+    const Vec3 toViewer = -ray.dir;
+    Vec3 c = 0.1f * m.color;  // ambient
+    AddDirectLight(p, ng, nFacing, nLight, toViewer, m, hit.primId, c, ctx, stats);
     if (depth >= options_.maxDepth) return c;
     // A branch whose weight in the pixel falls below --cutoff is not spawned (adaptive tree
     // depth; never with --spd).
