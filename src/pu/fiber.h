@@ -1,12 +1,14 @@
-// Cooperative fibers: a processor unit traces each start ray's intensity tree on a stack of
-// its own, so the shading recursion (render_shade.cpp) runs unchanged and simply pauses where
-// a ray waits for object lists from the AUs; the PU meanwhile runs the other trees. One thread
-// runs all fibers of a PU; a fiber gives the processor back only by Yield.
+// Cooperative fibers: a processor unit traces each start ray's intensity tree on a fiber, so
+// the shading recursion (render_shade.cpp) runs unchanged and simply pauses where a ray waits
+// for object lists from the AUs; the PU meanwhile runs the other trees. One thread runs all
+// fibers of a PU; a fiber gives the processor back only by Yield, and never resumes another.
 //
 // The switch saves the callee-saved registers and the SSE/x87 control words and swaps stacks
-// (x86-64 System V, some 10 ns); elsewhere, and under AddressSanitizer, it falls back to
-// ucontext, which also saves the signal mask with a system call (some 350 ns a round trip
-// here, measured by a loop of swapcontext).
+// (x86-64 System V, some 10 ns). All fibers of a thread run on one stack: a fiber that yields
+// has its frames copied out to a buffer of its own and back in, at the same addresses, before
+// it resumes (fiber.cpp says why). Elsewhere, and under AddressSanitizer, each fiber has a
+// stack of its own and the switch is ucontext's, which also saves the signal mask with a
+// system call (some 350 ns a round trip here, measured by a loop of swapcontext).
 #pragma once
 
 #include <cstddef>
@@ -18,6 +20,8 @@ namespace setmpi {
 
 class Fiber {
 public:
+    // stackBytes: the most stack the body may use (the thread's run stack grows to the
+    // largest asked for while no fiber is live).
     explicit Fiber(size_t stackBytes = 256 * 1024);
     ~Fiber();
     Fiber(const Fiber&) = delete;
@@ -30,10 +34,10 @@ public:
     bool Finished() const { return finished_; }
     // From inside a running fiber: back to whoever resumed it.
     static void Yield();
-    // Asks the caches for the top `bytes` of the stack a suspended fiber will resume on, so a
-    // scheduler can fetch the next fiber's frames while it runs this one (a PU's fibers are
-    // thousands, their stacks cold by the time they run again). A no-op without the
-    // assembly switch.
+    // Asks the caches for the first `bytes` of a suspended fiber's saved frames, which Resume
+    // copies in, so a scheduler can fetch the next fiber's frames while it runs this one (a
+    // PU's fibers are thousands, their frames cold by the time they run again). A no-op
+    // without the assembly switch.
     void Prefetch(size_t bytes) const;
     // The fiber running now, or null on the scheduler's own stack.
     static Fiber* Current();

@@ -26,8 +26,9 @@ private:
     PuRole& pu_;
 };
 
-// What a PU fetches ahead of resuming a tree: the start of the tree's state, and the top of
-// its fiber's stack (a suspended tree's frames take about 2 KB on average, at most 6.5 KB).
+// What a PU fetches ahead of resuming a tree: the start of the tree's state, and the start
+// of its fiber's saved frames (a suspended tree's frames take about 2 KB on average, at most
+// 6.5 KB).
 constexpr size_t kTreePrefetchBytes = 512, kStackPrefetchBytes = 2048;
 
 // Results go back in messages of this many start rays (or fewer when the PU runs dry).
@@ -333,7 +334,7 @@ bool PuRole::Step() {
         batch.swap(ready_);
         for (size_t i = 0; i < batch.size(); ++i) {
             // Fetch ahead what the trees after this one resume on: two ahead the tree itself
-            // (its fiber, counters and first walk), one ahead the top of its stack, whose
+            // (its fiber, counters and first walk), one ahead its saved frames, whose
             // address the tree holds. Thousands of trees leave each one cold in the caches
             // by the time it runs again (docs/performance.md, session 5).
             if (i + 2 < batch.size()) {
