@@ -216,6 +216,7 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
         w.steps = t.au.store.steps;
         w.raysShaded = t.render.Total().rays;
         w.requestsServed = t.au.store.requests;
+        w.trees = t.pu.startRays;
         w.busySeconds = t.busy;
         w.idleSeconds = t.idle;
         work.push_back(w);
@@ -223,14 +224,15 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
     MachineModel machine;
     const bool here = o.dist.model == "here";
     if (here) {
-        if (o.dist.modelCosts.size() != 7) {
+        if (o.dist.modelCosts.size() < 7) {
             throw UsageError("--model here needs this machine's costs: --model-costs "
-                             "T,S,H,V,M,B,P (scripts/model-check measures them)");
+                             "T,S,H,V,M,B,P[,R] (scripts/model-check measures them)");
         }
         const std::vector<double>& c = o.dist.modelCosts;
         // This machine: the ranks share its cores (the iPSC had a processor per node).
         machine = CalibratedModel(c[0], c[1], c[2], c[3], c[4], c[5], c[6],
-                                  int(std::max(1u, std::thread::hardware_concurrency())));
+                                  int(std::max(1u, std::thread::hardware_concurrency())),
+                                  c.size() > 7 ? c[7] : 0.0);
     } else {
         machine = IpscModel(o.dist.model);
     }

@@ -66,7 +66,7 @@ MachineModel Ipsc860() {
 // The work of one node in fractional counts, so projected shares need no rounding.
 struct Load {
     double ownMessages = 0, ownBytes = 0, forwards = 0, bytesForwarded = 0;
-    double tests = 0, steps = 0, shaded = 0, served = 0;
+    double tests = 0, steps = 0, shaded = 0, served = 0, trees = 0;
 };
 
 Load LoadOf(const RankWork& w) {
@@ -79,14 +79,14 @@ Load LoadOf(const RankWork& w) {
                                     std::to_string(w.bytesSent) + " bytes");
     return {double(w.messagesSent - w.forwards), double(w.bytesSent - w.bytesForwarded),
             double(w.forwards), double(w.bytesForwarded), double(w.tests), double(w.steps),
-            double(w.raysShaded), double(w.requestsServed)};
+            double(w.raysShaded), double(w.requestsServed), double(w.trees)};
 }
 
 // One rank's messages are serialised and it does not compute while it communicates.
 double Seconds(const Load& l, const MachineModel& m) {
     return l.ownMessages * m.messageStartupS + l.ownBytes * m.perByteS +
            l.forwards * m.perHopS + l.bytesForwarded * m.perHopByteS + l.tests * m.testS +
-           l.steps * m.stepS + l.shaded * m.shadeS + l.served * m.serveS;
+           l.steps * m.stepS + l.shaded * m.shadeS + l.served * m.serveS + l.trees * m.treeS;
 }
 
 // The iPSC models reach d = 7 (128 nodes).
@@ -123,7 +123,7 @@ MachineModel IpscModel(const std::string& name) {
 
 MachineModel CalibratedModel(double testS, double stepS, double shadeS, double serveS,
                              double messageS, double perByteS, double perHopS,
-                             int sharedCores) {
+                             int sharedCores, double treeS) {
     MachineModel m;
     m.name = "here";
     m.sharedCores = sharedCores;
@@ -135,6 +135,7 @@ MachineModel CalibratedModel(double testS, double stepS, double shadeS, double s
     m.stepS = stepS;
     m.shadeS = shadeS;
     m.serveS = serveS;
+    m.treeS = treeS;
     m.source = "calibrated on this machine";
     return m;
 }
@@ -175,6 +176,7 @@ Prediction ProjectToCube(const std::vector<RankWork>& ranks, const MachineModel&
         t.steps += l.steps;
         t.shaded += l.shaded;
         t.served += l.served;
+        t.trees += l.trees;
     }
     if (nNodeRanks == 0)
         throw std::invalid_argument("no rank other than the host: no node work to spread");
@@ -203,6 +205,7 @@ Prediction ProjectToCube(const std::vector<RankWork>& ranks, const MachineModel&
         node.steps = t.steps / n;
         node.shaded = t.shaded / n;
         node.served = t.served / n;
+        node.trees = t.trees / n;
         seconds.push_back(Seconds(node, model));
     }
     return FromSeconds(std::move(seconds), model.sharedCores);

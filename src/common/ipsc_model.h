@@ -21,6 +21,7 @@ struct RankWork {
     uint64_t steps = 0;           // traversal steps (brick boxes or slices visited)
     uint64_t raysShaded = 0;      // rays whose hit this rank shaded (shading work)
     uint64_t requestsServed = 0;  // object-list requests answered (AU)
+    uint64_t trees = 0;           // start rays whose intensity tree this rank traced (PU)
     double busySeconds = 0, idleSeconds = 0;  // measured; not used by the prediction
 };
 
@@ -32,6 +33,10 @@ struct MachineModel {
     double perHopS = 0;           // per forward: the extra hop of a non-neighbour message
     double perHopByteS = 0;       // per forwarded byte: store-and-forward re-sends it, a circuit not
     double testS = 0, stepS = 0, shadeS = 0, serveS = 0;  // node compute per operation
+    // Per start ray a PU traces: beginning its tree, switching to it and back while it waits,
+    // returning its result. Measured only "here" (0 for the iPSC models, whose published
+    // figures have no such term).
+    double treeS = 0;
     std::string source;           // where the figures come from (short citation)
     // Processors the ranks share (0: one per node, as on the iPSC). With fewer processors than
     // ranks, a run takes at least all the ranks' work divided over them.
@@ -47,7 +52,7 @@ MachineModel IpscModel(const std::string& name);
 // forwarded byte costs what a sent byte costs.
 MachineModel CalibratedModel(double testS, double stepS, double shadeS, double serveS,
                              double messageS, double perByteS, double perHopS,
-                             int sharedCores = 0);
+                             int sharedCores = 0, double treeS = 0);
 
 struct Prediction {
     std::vector<double> perRankSeconds;

@@ -374,13 +374,14 @@ const std::vector<OptionSpec>& Specs() {
              o.dist.faultRank = int(ParseInt(n, v.substr(c1 + 1, c2 - c1 - 1), 0, 1 << 20));
              o.dist.faultAfterSends = uint64_t(ParseInt(n, v.substr(c2 + 1), 1, int64_t(1) << 40));
          }},
-        {"--model-costs", "T,S,H,V,M,B,P", "none",
+        {"--model-costs", "T,S,H,V,M,B,P[,R]", "none",
          "--model here: this machine's seconds per test, step, shaded ray, served request, "
-         "message, byte and hop (scripts/model-check measures them)",
+         "message, byte and hop, and optionally per start ray a PU traces (scripts/model-check "
+         "measures them)",
          [](Options& o, auto& n, auto& v) {
-             o.dist.modelCosts = ParseList(n, v, 7, 7);
+             o.dist.modelCosts = ParseList(n, v, 7, 8);
              for (double c : o.dist.modelCosts) {
-                 if (c < 0) Bad(n, v, "seven costs in seconds, none negative");
+                 if (c < 0) Bad(n, v, "seven or eight costs in seconds, none negative");
              }
          }},
         {"--model", "ipsc1|ipsc2|ipsc860|here", "none",
@@ -513,8 +514,8 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     if ((options.marking & kMarkNew) && options.setWalk == SetWalk::kSlices) {
         throw UsageError("--marking new needs --walk bricks (the slices hold whole extents)");
     }
-    if (options.dist.model == "here" && options.dist.modelCosts.size() != 7) {
-        throw UsageError("--model here needs this machine's costs: --model-costs T,S,H,V,M,B,P "
+    if (options.dist.model == "here" && options.dist.modelCosts.size() < 7) {
+        throw UsageError("--model here needs this machine's costs: --model-costs T,S,H,V,M,B,P[,R] "
                          "(scripts/model-check measures them)");
     }
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {

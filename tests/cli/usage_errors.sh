@@ -55,6 +55,8 @@ expect_exit 2 "backoff max below min" -- "$SET_MPI" "$scene" --backoff 50,10
 expect_exit 2 "model here without costs" -- "$SET_MPI" "$scene" --model here
 expect_stderr "model-costs" "model here names what it needs"
 expect_exit 2 "negative model cost" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,-1,1,1,1
+expect_exit 2 "nine model costs" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,1,1,1,1,1,1
+expect_stderr "7 to 8 comma-separated numbers" "nine model costs: says how many"
 expect_exit 2 "NaN timeout" -- "$SET_MPI" "$scene" --timeout nan
 expect_no_files "bad values"
 

@@ -148,6 +148,20 @@ TEST(IpscModel, CalibratedModelFedKnownCostsReturnsTheKnownTotal) {
     w.bytesSent = 3000000;    // 2000000 own and 1000000 forwarded: 0.03 s
     w.bytesForwarded = 1000000;
     ExpectRelNear(PredictRunTime({w}, here).seconds, 2 + 2 + 0.7 + 0.015 + 0.8 + 0.25 + 0.03);
+    // With a cost per start ray (1.5 us), the trees a PU traced add exactly theirs.
+    const MachineModel withTrees =
+        CalibratedModel(2e-6, 0.5e-6, 7e-6, 3e-6, 40e-6, 10e-9, 25e-6, 0, 1.5e-6);
+    w.trees = 200000;  // 0.3 s
+    ExpectRelNear(PredictRunTime({w}, withTrees).seconds,
+                  2 + 2 + 0.7 + 0.015 + 0.8 + 0.25 + 0.03 + 0.3);
+    // A projection spreads the trees too: the host apart, one PU's trees over the 4 nodes of
+    // a 2-cube.
+    std::vector<RankWork> two = {w, w};
+    two[0].rank = 0, two[0].role = "host", two[1].rank = 1, two[1].role = "PU";
+    two[0].trees = 0;
+    MachineModel treesOnly;
+    treesOnly.treeS = 1e-6;
+    ExpectRelNear(ProjectToCube(two, treesOnly, 2).seconds, 200000 * 1e-6 / 4);
 }
 
 TEST(IpscModel, PublishedFiguresKeepTheRelationsTheirSourcesState) {
