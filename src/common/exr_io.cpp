@@ -7,8 +7,10 @@
 #include <ImfOutputFile.h>
 #include <ImfStdIO.h>
 #include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 #include <Imath/half.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <exception>
@@ -58,7 +60,8 @@ void WriteExr(const std::string& path, const ImageF& image, ExrPixelType type,
 }
 
 void WriteExr(const std::string& path, const ImageF& image,
-              const std::vector<ExrPixelType>& channelTypes, const ExrAttributes& attributes) {
+              const std::vector<ExrPixelType>& channelTypes, const ExrAttributes& attributes,
+              int threads) {
     CheckImage(path, image, channelTypes);
     AtomicFile file(path);
     try {
@@ -100,7 +103,9 @@ void WriteExr(const std::string& path, const ImageF& image,
                                      "' for writing: " + std::strerror(errno));
         {
             Imf::StdOFStream stream(os, file.TempPath().c_str());
-            Imf::OutputFile out(stream, header);
+            // OpenEXR compresses blocks of scanlines on its global pool: at least `threads`.
+            if (threads > 1 && Imf::globalThreadCount() < threads) Imf::setGlobalThreadCount(threads);
+            Imf::OutputFile out(stream, header, std::max(1, threads));
             out.setFrameBuffer(frameBuffer);
             out.writePixels(image.height);
         }

@@ -21,9 +21,11 @@ using ExrAttributes = std::vector<std::pair<std::string, std::string>>;
 // nothing is left at `path` then.
 void WriteExr(const std::string& path, const ImageF& image, ExrPixelType type = ExrPixelType::Float,
               const ExrAttributes& attributes = {});
-// The same with one pixel type per channel (e.g. HALF colour beside FLOAT depth).
+// The same with one pixel type per channel (e.g. HALF colour beside FLOAT depth), compressed
+// on `threads` threads (the same file whatever their number).
 void WriteExr(const std::string& path, const ImageF& image,
-              const std::vector<ExrPixelType>& channelTypes, const ExrAttributes& attributes);
+              const std::vector<ExrPixelType>& channelTypes, const ExrAttributes& attributes,
+              int threads = 1);
 
 // What ReadExr returns. OpenEXR keeps channels sorted by name, so channelNames come back in
 // that order (R, G, B reads as B, G, R); attributes are every string attribute, sorted by name.

@@ -1,13 +1,15 @@
 #include "host_output.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <thread>
 
 #include "exr_io.h"
 #include "hits_io.h"
 #include "image.h"
 #include "json_writer.h"
-#include "set_git_commit.h"
 #include "png_io.h"
+#include "set_git_commit.h"
 
 namespace setmpi {
 
@@ -87,6 +89,13 @@ void AddFirstAu(ImageF& img, int channel, const FrameBuffers& b,
     written.push_back(path);
 }
 
+// The threads that compress the EXR: the run's --threads; in a distributed run the cores of
+// the host's node, whose ranks have all finished tracing by then.
+int ExrThreads(const Options& options, const RunReport& report) {
+    if (report.ranks > 1) return int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+    return std::max(1, options.threads);
+}
+
 void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
               const RunReport& report, std::vector<std::string>& written) {
     const std::string exrPath =
@@ -121,7 +130,7 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
                 types.push_back(ExrPixelType::Float);
             }
         }
-        WriteExr(exrPath, img, types, HeaderAttributes(report));
+        WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report));
         written.push_back(exrPath);
         WritePngGrey(pngPath, w, h, grey);
         written.push_back(pngPath);
@@ -146,7 +155,7 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
                 types.push_back(ExrPixelType::Float);
             }
         }
-        WriteExr(exrPath, img, types, HeaderAttributes(report));
+        WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report));
         written.push_back(exrPath);
         WritePngRgb(pngPath, frame.width, frame.height, ToneMapSrgb8(img));
         written.push_back(pngPath);

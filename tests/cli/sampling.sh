@@ -7,6 +7,9 @@ run() { expect_exit 0 "$1" -- "$SET_MPI" "$scene" --res 40x40 "${@:2}" -q; }
 run "spp 8 adaptive, 1 thread" --spp 8 --adaptive 0.05 -o a1.exr --stats a1.json --threads 1
 run "spp 8 adaptive, 2 threads" --spp 8 --adaptive 0.05 -o a2.exr --stats a2.json --threads 2
 cmp -s a1.png a2.png && pass "same image with 1 and 2 threads" || fail "adaptive image depends on threads"
+# --threads 2 also compresses the EXR on two threads: the same pixels.
+"$(dirname "$SET_MPI")/exr_equal" a1.exr a2.exr >cmp.txt && pass "same EXR pixels with 1 and 2 threads" \
+    || fail "EXR written on 2 threads differs: $(cat cmp.txt)"
 run "spp 8" --spp 8 -o full.exr --stats full.json
 run "cutoff" --cutoff 0.3 -o cut.exr --stats cut.json
 run "plain" -o plain.exr --stats plain.json
