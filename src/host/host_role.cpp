@@ -38,7 +38,7 @@ void HostRole::OnWorkRequest(const std::vector<char>& m) {
 void HostRole::OnResults(const std::vector<char>& m) {
     const MsgHeader& h = HeaderOf(m);
     const PointResult* r = ItemsOf<PointResult>(m);
-    uint64_t batchRays = 0;  // for the progress bar's rays per second
+    const uint64_t raysBefore = raysReported_;  // the progress bar counts this message's rays
     for (uint32_t i = 0; i < h.count; ++i) {
         const uint32_t k = r[i].k;
         if (k >= next_) {
@@ -57,11 +57,10 @@ void HostRole::OnResults(const std::vector<char>& m) {
         buffers_.cost[k] = Vec3(r[i].cost[0], r[i].cost[1], r[i].cost[2]);
         if (!buffers_.firstAu.empty()) buffers_.firstAu[k] = r[i].firstAu;
         raysReported_ += r[i].rays;
-        batchRays += r[i].rays;
         --outstanding_[owner_[k]];
     }
     received_ += h.count;
-    if (progress_) progress_->Advance(h.count, batchRays);
+    if (progress_) progress_->Advance(h.count, raysReported_ - raysBefore);
 }
 
 bool HostRole::Step() {

@@ -54,7 +54,7 @@ private:
     std::unique_ptr<char[]> saved_;  // the assembly switch's copy of the frames in use
     size_t savedCapacity_ = 0, savedBytes_ = 0;
     std::unique_ptr<Context> ctx_;
-    void* savedSp_ = nullptr;  // the assembly switch's saved stack pointer, kept here for Prefetch
+    void* savedSp_ = nullptr;  // where on the run stack its frames go back (assembly switch)
     std::function<void()> body_;
     std::exception_ptr error_;
     bool finished_ = true;

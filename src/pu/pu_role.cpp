@@ -29,7 +29,7 @@ private:
 // What a PU fetches ahead of resuming a tree: the start of the tree's state, and the start
 // of its fiber's saved frames (a suspended tree's frames take about 2 KB on average, at most
 // 6.5 KB).
-constexpr size_t kTreePrefetchBytes = 512, kStackPrefetchBytes = 2048;
+constexpr size_t kTreePrefetchBytes = 512, kFramesPrefetchBytes = 2048;
 
 // Results go back in messages of this many start rays (or fewer when the PU runs dry).
 constexpr size_t kResultsPerMessage = 64;
@@ -341,7 +341,7 @@ bool PuRole::Step() {
                 const char* next = reinterpret_cast<const char*>(trees_[batch[i + 2]].get());
                 for (size_t b = 0; b < kTreePrefetchBytes; b += 64) __builtin_prefetch(next + b, 1, 3);
             }
-            if (i + 1 < batch.size()) trees_[batch[i + 1]]->fiber.Prefetch(kStackPrefetchBytes);
+            if (i + 1 < batch.size()) trees_[batch[i + 1]]->fiber.Prefetch(kFramesPrefetchBytes);
             const uint32_t slot = batch[i];
             running_ = slot;
             Tree& t = *trees_[slot];
@@ -368,51 +368,51 @@ bool PuRole::Step() {
     return did;
 }
 
+namespace {
+
+// Sends `items` from the front in messages of `per` (and, when `all`, the rest in a last
+// smaller one), then erases what went out in one go rather than once a message.
+template <class T, class SendFn>
+void SendFromFront(std::vector<T>& items, size_t per, bool all, SendFn send) {
+    size_t sent = 0;
+    while (items.size() - sent >= per || (all && items.size() > sent)) {
+        const size_t n = std::min(items.size() - sent, per);
+        send(items.data() + sent, n);
+        sent += n;
+    }
+    items.erase(items.begin(), items.begin() + long(sent));
+}
+
+}  // namespace
+
 void PuRole::FlushRequests(bool all) {
     const size_t batch = size_t(std::max(1, options_.dist.batch));
+    const uint32_t me = uint32_t(router_.Rank());
     for (size_t unit = 0; unit < boxOutbox_.size(); ++unit) {
-        std::vector<BoxRequest>& box = boxOutbox_[unit];
-        // Messages from the front, the sent part erased once (not once a message).
-        size_t sent = 0;
-        while (box.size() - sent >= batch || (all && box.size() > sent)) {
-            // Box requests go to the AU directly: the PU knows its boxes from its layout.
-            const size_t n = std::min(box.size() - sent, batch);
-            router_.Send(layout_.aus[unit], kMsgBoxRequest, uint32_t(router_.Rank()), uint32_t(n),
-                         box.data() + sent, n * sizeof(BoxRequest));
+        // Box requests go to the AU directly: the PU knows its boxes from its layout.
+        SendFromFront(boxOutbox_[unit], batch, all, [&](const BoxRequest* r, size_t n) {
+            router_.Send(layout_.aus[unit], kMsgBoxRequest, me, uint32_t(n), r, n * sizeof(BoxRequest));
             ++counters_.requestMessages;
-            sent += n;
-        }
-        box.erase(box.begin(), box.begin() + long(sent));
+        });
     }
     for (size_t unit = 0; unit < outbox_.size(); ++unit) {
-        std::vector<ListRequest>& box = outbox_[unit];
-        size_t sent = 0;
-        while (box.size() - sent >= batch || (all && box.size() > sent)) {
-            const size_t n = std::min(box.size() - sent, batch);
-            const int au = layout_.aus[unit];
+        const int au = layout_.aus[unit];
+        SendFromFront(outbox_[unit], batch, all, [&](const ListRequest* r, size_t n) {
             if (layout_.controller >= 0) {
-                router_.Send(layout_.controller, kMsgControllerRequest, uint32_t(au), uint32_t(n),
-                             box.data() + sent, n * sizeof(ListRequest));
+                router_.Send(layout_.controller, kMsgControllerRequest, uint32_t(au), uint32_t(n), r,
+                             n * sizeof(ListRequest));
             } else {
-                router_.Send(au, kMsgListRequest, uint32_t(router_.Rank()), uint32_t(n),
-                             box.data() + sent, n * sizeof(ListRequest));
+                router_.Send(au, kMsgListRequest, me, uint32_t(n), r, n * sizeof(ListRequest));
             }
             ++counters_.requestMessages;
-            sent += n;
-        }
-        box.erase(box.begin(), box.begin() + long(sent));
+        });
     }
 }
 
 void PuRole::FlushResults(bool all) {
-    size_t sent = 0;
-    while (results_.size() - sent >= kResultsPerMessage || (all && results_.size() > sent)) {
-        const size_t n = std::min(results_.size() - sent, kResultsPerMessage);
-        router_.Send(0, kMsgResults, 0, uint32_t(n), results_.data() + sent,
-                     n * sizeof(PointResult));
-        sent += n;
-    }
-    results_.erase(results_.begin(), results_.begin() + long(sent));
+    SendFromFront(results_, kResultsPerMessage, all, [&](const PointResult* r, size_t n) {
+        router_.Send(0, kMsgResults, 0, uint32_t(n), r, n * sizeof(PointResult));
+    });
 }
 
 void PuRole::AskForWork() {
