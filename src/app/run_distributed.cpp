@@ -2,7 +2,6 @@
 
 #include <sys/prctl.h>
 #include <sys/resource.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -135,9 +134,8 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
 
     FrameBuffers hostBuffers;
     if (isHost) hostBuffers.Resize(frame.GridWidth(), frame.GridHeight());
-    const bool underMpirun = true;
-    const bool showProgress = isHost && !options.quiet &&
-                              options.progress.value_or(isatty(STDERR_FILENO) != 0 || underMpirun);
+    // On by default: mpirun hides the terminal from the ranks (it forwards their stderr).
+    const bool showProgress = isHost && !options.quiet && options.progress.value_or(true);
     ProgressBar progress(uint64_t(frame.GridWidth()) * uint64_t(frame.GridHeight()),
                          showProgress, "tracing");
 

@@ -5,7 +5,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <type_traits>
 
 #include "accel_factory.h"
@@ -181,10 +180,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const std::vector<int> rows = MyRows(frame.GridHeight(), mpi.Rank(), mpi.Size());
     // On by default on a terminal, and under mpirun, which hides the terminal from the ranks
     // (it forwards their stderr to the user's): -q or --no-progress turn it off.
-    const bool underMpirun = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE");
     const bool showProgress =
         isHost && !options.quiet &&
-        options.progress.value_or(isatty(STDERR_FILENO) != 0 || underMpirun);
+        options.progress.value_or(isatty(STDERR_FILENO) != 0 || LaunchedByMpi());
     RenderStats stats;
     const auto tTrace = Clock::now();
     {

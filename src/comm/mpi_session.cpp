@@ -10,10 +10,10 @@
 namespace setmpi {
 
 bool LaunchedByMpi() {
-    // Open MPI's mpirun, PMIx launchers (Open MPI 5, Slurm with --mpi=pmix), PMI-1/2
-    // launchers (MPICH's hydra, Slurm's srun), and any Slurm job step.
-    for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE",
-                             "SLURM_PROCID"}) {
+    // Open MPI's mpirun, PMIx launchers (Open MPI 5, Slurm with --mpi=pmix) and PMI-1/2
+    // launchers (MPICH's hydra, Slurm's srun). A Slurm step without PMI starts copies that
+    // would each be a singleton anyway.
+    for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
         if (std::getenv(name)) return true;
     }
     return false;

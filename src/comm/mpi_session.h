@@ -11,7 +11,7 @@
 namespace setmpi {
 
 // Whether a launcher (mpirun, srun, hydra) started this process, read from the environment
-// it sets.
+// it sets. Such a launcher also hides the terminal from the ranks (it forwards their stderr).
 bool LaunchedByMpi();
 
 class MpiSession {

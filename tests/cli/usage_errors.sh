@@ -22,7 +22,7 @@ fi
 # Without a launcher the process is one rank and never starts MPI: a broken MPI setting that
 # would make MPI_Init fail does not stop a single-process render.
 expect_exit 0 "single process without MPI" -- env -u OMPI_COMM_WORLD_SIZE -u PMIX_RANK -u PMI_RANK \
-    -u PMI_SIZE -u SLURM_PROCID OMPI_MCA_pml=no-such-component "$SET_MPI" "$scene" --res 8x8 -q -o nompi.exr
+    -u PMI_SIZE OMPI_MCA_pml=no-such-component "$SET_MPI" "$scene" --res 8x8 -q -o nompi.exr
 rm -f nompi.exr nompi.png
 
 expect_exit 2 "unknown option" -- "$SET_MPI" "$scene" --frobnicate
