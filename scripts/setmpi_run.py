@@ -1,4 +1,4 @@
-"""Shared helpers of the distributed-run scripts (bench-mpi, mpi-matrix): running set_mpi
+"""Shared helpers of the benchmark scripts (bench-mpi, bench-startup, mpi-matrix, ...): running set_mpi
 alone or under mpirun, reading its statistics, describing the machine."""
 import datetime
 import json
@@ -43,6 +43,13 @@ def run(cmd, stats_path, timeout, env=None):
         stats = json.load(f)
     stats["wall_s"] = wall
     return stats, None
+
+
+def wall_time(cmd, env=None):
+    """The wall seconds of a command that must succeed, its output discarded."""
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
 
 
 def exr_equal(a, b):

@@ -132,6 +132,7 @@ std::string StatsJson(const RunReport& r) {
     w.Field("preprocess_s", r.preprocessSeconds);
     w.Field("trace_s", r.traceSeconds);
     w.Field("total_s", r.totalSeconds);
+    w.Field("output_s", r.outputSeconds);
     w.EndObject();
     w.Key("mpi").BeginObject();
     const MpiReport& m = r.mpi;

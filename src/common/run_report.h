@@ -83,6 +83,8 @@ struct RunReport {
     uint64_t nPrimitiveIds = 0;
     size_t accelBytes = 0;
     double loadSeconds = 0.0, preprocessSeconds = 0.0, traceSeconds = 0.0, totalSeconds = 0.0;
+    // Writing the image files (EXR, PNG previews, hit map) before the statistics.
+    double outputSeconds = 0.0;
     std::vector<RankReport> perRank;
     MpiReport mpi;
     StructureFacts structure;

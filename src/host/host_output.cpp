@@ -1,6 +1,7 @@
 #include "host_output.h"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <thread>
 
@@ -98,6 +99,7 @@ int ExrThreads(const Options& options, const RunReport& report) {
 
 void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
               const RunReport& report, std::vector<std::string>& written) {
+    const auto t0 = std::chrono::steady_clock::now();
     const std::string exrPath =
         options.outputExr.empty() ? DefaultExrPath(options.scenePath) : options.outputExr;
     const std::string pngPath =
@@ -169,7 +171,10 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
         written.push_back(options.hitsPath);
     }
     if (!options.statsPath.empty()) {
-        WriteJsonFile(options.statsPath, StatsJson(report));
+        RunReport withOutput = report;
+        withOutput.outputSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        WriteJsonFile(options.statsPath, StatsJson(withOutput));
         written.push_back(options.statsPath);
     }
 }

@@ -45,6 +45,8 @@ m = json.load(open(sys.argv[1]))["mpi"]
 roles = [r["role"] for r in m["per_rank"]]
 assert len(roles) == 8 and roles[0] == "host" and "AU" in roles and "PU" in roles, roles
 assert m["messages"] > 0 and m["hops"] >= m["messages"], (m["messages"], m["hops"])
+t = json.load(open(sys.argv[1]))["time"]  # the host timed writing the image files
+assert 0 < t["output_s"] < t["total_s"] + 60, t
 assert all(abs(l["a"] - l["b"]).bit_count() == 1 for l in m["links"]), "a link between non-neighbours"
 assert sum(m["hop_histogram"][2:]) > 0, m["hop_histogram"]
 assert sum(r["requests_served"] for r in m["per_rank"]) == sum(r["requests_sent"] for r in m["per_rank"])
