@@ -213,7 +213,7 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
         w.forwards = t.router.forwards;
         w.bytesForwarded = t.router.forwardBytes;
         w.tests = t.render.Total().attempted;
-        w.steps = t.au.store.steps;
+        w.steps = t.render.Total().steps + t.au.store.steps;  // a PU walks its cached boxes
         w.raysShaded = t.render.Total().rays;
         w.requestsServed = t.au.store.requests;
         w.trees = t.pu.startRays;
@@ -226,13 +226,13 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
     if (here) {
         if (o.dist.modelCosts.size() < 7) {
             throw UsageError("--model here needs this machine's costs: --model-costs "
-                             "T,S,H,V,M,B,P[,R] (scripts/model-check measures them)");
+                             "T,S,H,V,M,B,P[,R[,E]] (scripts/model-check measures them)");
         }
         const std::vector<double>& c = o.dist.modelCosts;
         // This machine: the ranks share its cores (the iPSC had a processor per node).
         machine = CalibratedModel(c[0], c[1], c[2], c[3], c[4], c[5], c[6],
                                   int(std::max(1u, std::thread::hardware_concurrency())),
-                                  c.size() > 7 ? c[7] : 0.0);
+                                  c.size() > 7 ? c[7] : 0.0, c.size() > 8 ? c[8] : 0.0);
     } else {
         machine = IpscModel(o.dist.model);
     }

@@ -1,6 +1,7 @@
 #include "ipsc_model.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <stdexcept>
 
@@ -96,7 +97,14 @@ void CheckDimension(int dimension) {
                                     std::to_string(dimension));
 }
 
-Prediction FromSeconds(std::vector<double> seconds, int sharedCores) {
+// The prediction from per-rank seconds: each scaled by the contention of `ranks` ranks on the
+// shared cores, then the busiest rank, and with shared cores at least all the work over them.
+Prediction FromSeconds(std::vector<double> seconds, const MachineModel& model, double ranks) {
+    const int sharedCores = model.sharedCores;
+    if (sharedCores > 0 && model.contention != 0 && ranks > sharedCores) {
+        const double factor = std::pow(ranks / double(sharedCores), model.contention);
+        for (double& x : seconds) x *= factor;
+    }
     Prediction p;
     p.seconds = seconds.empty() ? 0.0 : *std::max_element(seconds.begin(), seconds.end());
     if (sharedCores > 0) {
@@ -123,7 +131,7 @@ MachineModel IpscModel(const std::string& name) {
 
 MachineModel CalibratedModel(double testS, double stepS, double shadeS, double serveS,
                              double messageS, double perByteS, double perHopS,
-                             int sharedCores, double treeS) {
+                             int sharedCores, double treeS, double contention) {
     MachineModel m;
     m.name = "here";
     m.sharedCores = sharedCores;
@@ -136,6 +144,7 @@ MachineModel CalibratedModel(double testS, double stepS, double shadeS, double s
     m.shadeS = shadeS;
     m.serveS = serveS;
     m.treeS = treeS;
+    m.contention = contention;
     m.source = "calibrated on this machine";
     return m;
 }
@@ -149,7 +158,7 @@ double MeanCubeDistance(int dimension) {
 Prediction PredictRunTime(const std::vector<RankWork>& ranks, const MachineModel& model) {
     std::vector<double> seconds;
     for (const RankWork& w : ranks) seconds.push_back(Seconds(LoadOf(w), model));
-    return FromSeconds(std::move(seconds), model.sharedCores);
+    return FromSeconds(std::move(seconds), model, double(ranks.size()));
 }
 
 Prediction ProjectToCube(const std::vector<RankWork>& ranks, const MachineModel& model,
@@ -208,7 +217,8 @@ Prediction ProjectToCube(const std::vector<RankWork>& ranks, const MachineModel&
         node.trees = t.trees / n;
         seconds.push_back(Seconds(node, model));
     }
-    return FromSeconds(std::move(seconds), model.sharedCores);
+    // A node of the paper cube has a processor of its own: no contention for it.
+    return FromSeconds(std::move(seconds), model, model.sharedCores);
 }
 
 }  // namespace setmpi

@@ -18,8 +18,8 @@ struct RankWork {
     uint64_t forwards = 0;        // messages it forwarded for others (e-cube routing hops)
     uint64_t bytesForwarded = 0;  // the bytes of those forwards (0 if not measured: see the doc)
     uint64_t tests = 0;           // ray-primitive intersection tests
-    uint64_t steps = 0;           // traversal steps (brick boxes or slices visited)
-    uint64_t raysShaded = 0;      // rays whose hit this rank shaded (shading work)
+    uint64_t steps = 0;           // traversal steps (brick boxes or slices visited: AU and cached PU walks)
+    uint64_t raysShaded = 0;      // rays this rank traced and shaded (a hit's shading, a shadow ray's answer)
     uint64_t requestsServed = 0;  // object-list requests answered (AU)
     uint64_t trees = 0;           // start rays whose intensity tree this rank traced (PU)
     double busySeconds = 0, idleSeconds = 0;  // measured; not used by the prediction
@@ -41,18 +41,23 @@ struct MachineModel {
     // Processors the ranks share (0: one per node, as on the iPSC). With fewer processors than
     // ranks, a run takes at least all the ranks' work divided over them.
     int sharedCores = 0;
+    // Ranks sharing the cores also share their caches and are switched in and out by the
+    // kernel, so each operation costs more the more ranks a core carries: with sharedCores,
+    // every rank's work costs (ranks / sharedCores)^contention times its counts' costs
+    // (fitted by scripts/model-check; 0 for the iPSC models, a processor per node).
+    double contention = 0;
 };
 
 // The published machines "ipsc1", "ipsc2", "ipsc860". Throws std::invalid_argument for any
 // other name, naming the known ones ("here" needs measurements: CalibratedModel).
 MachineModel IpscModel(const std::string& name);
 
-// The model "here", calibrated on this machine: seconds per test, step, shaded ray and served
-// request, per message, per byte and per forward. The MPI emulation forwards in software, so a
-// forwarded byte costs what a sent byte costs.
+// The model "here", calibrated on this machine: seconds per test, step, traced ray and served
+// request, per message, per byte and per forward, per start ray, and the contention exponent.
+// The MPI emulation forwards in software, so a forwarded byte costs what a sent byte costs.
 MachineModel CalibratedModel(double testS, double stepS, double shadeS, double serveS,
                              double messageS, double perByteS, double perHopS,
-                             int sharedCores = 0, double treeS = 0);
+                             int sharedCores = 0, double treeS = 0, double contention = 0);
 
 struct Prediction {
     std::vector<double> perRankSeconds;

@@ -374,14 +374,17 @@ const std::vector<OptionSpec>& Specs() {
              o.dist.faultRank = int(ParseInt(n, v.substr(c1 + 1, c2 - c1 - 1), 0, 1 << 20));
              o.dist.faultAfterSends = uint64_t(ParseInt(n, v.substr(c2 + 1), 1, int64_t(1) << 40));
          }},
-        {"--model-costs", "T,S,H,V,M,B,P[,R]", "none",
-         "--model here: this machine's seconds per test, step, shaded ray, served request, "
-         "message, byte and hop, and optionally per start ray a PU traces (scripts/model-check "
-         "measures them)",
+        {"--model-costs", "T,S,H,V,M,B,P[,R[,E]]", "none",
+         "--model here: this machine's seconds per test, step, traced ray, served request, "
+         "message, byte and hop, and optionally per start ray a PU traces and the exponent E "
+         "of the ranks' contention for the cores (scripts/model-check measures them)",
          [](Options& o, auto& n, auto& v) {
-             o.dist.modelCosts = ParseList(n, v, 7, 8);
+             o.dist.modelCosts = ParseList(n, v, 7, 9);
              for (double c : o.dist.modelCosts) {
-                 if (c < 0) Bad(n, v, "seven or eight costs in seconds, none negative");
+                 if (c < 0) Bad(n, v, "seven to nine costs in seconds (and an exponent), none negative");
+             }
+             if (o.dist.modelCosts.size() == 9 && o.dist.modelCosts[8] > 2) {
+                 Bad(n, v, "a contention exponent E of at most 2");
              }
          }},
         {"--model", "ipsc1|ipsc2|ipsc860|here", "none",
@@ -515,7 +518,7 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
         throw UsageError("--marking new needs --walk bricks (the slices hold whole extents)");
     }
     if (options.dist.model == "here" && options.dist.modelCosts.size() < 7) {
-        throw UsageError("--model here needs this machine's costs: --model-costs T,S,H,V,M,B,P[,R] "
+        throw UsageError("--model here needs this machine's costs: --model-costs T,S,H,V,M,B,P[,R[,E]] "
                          "(scripts/model-check measures them)");
     }
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {

@@ -55,8 +55,10 @@ expect_exit 2 "backoff max below min" -- "$SET_MPI" "$scene" --backoff 50,10
 expect_exit 2 "model here without costs" -- "$SET_MPI" "$scene" --model here
 expect_stderr "model-costs" "model here names what it needs"
 expect_exit 2 "negative model cost" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,-1,1,1,1
-expect_exit 2 "nine model costs" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,1,1,1,1,1,1
-expect_stderr "7 to 8 comma-separated numbers" "nine model costs: says how many"
+expect_exit 2 "ten model costs" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,1,1,1,1,1,1,1
+expect_stderr "7 to 9 comma-separated numbers" "ten model costs: says how many"
+expect_exit 2 "contention exponent over 2" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,1,1,1,1,1,3
+expect_stderr "exponent E of at most 2" "a large contention exponent: says the bound"
 expect_exit 2 "NaN timeout" -- "$SET_MPI" "$scene" --timeout nan
 expect_no_files "bad values"
 

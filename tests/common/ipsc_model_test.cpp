@@ -211,5 +211,25 @@ TEST(IpscModel, SharedCoresBoundTheRunByAllTheWork) {
     EXPECT_DOUBLE_EQ(PredictRunTime(ranks, eightCores).seconds, 1e-3);
 }
 
+// Contention: with 8 ranks on 2 cores and exponent 0.5 every rank's work costs (8 / 2)^0.5 = 2
+// times its counts' costs; without shared cores (the iPSC) the exponent does nothing; a
+// projection to a cube gives every node a processor of its own, so no contention either.
+TEST(IpscModel, ContentionScalesTheWorkByRanksPerCore) {
+    std::vector<RankWork> ranks(8);
+    for (RankWork& w : ranks) w.tests = 1000;  // 1 ms each at 1 us a test
+    const MachineModel plain = CalibratedModel(1e-6, 0, 0, 0, 0, 0, 0, 2);
+    const MachineModel contended = CalibratedModel(1e-6, 0, 0, 0, 0, 0, 0, 2, 0, 0.5);
+    EXPECT_DOUBLE_EQ(PredictRunTime(ranks, plain).seconds, 4e-3);
+    EXPECT_DOUBLE_EQ(PredictRunTime(ranks, contended).seconds, 8e-3);
+    const MachineModel perNode = CalibratedModel(1e-6, 0, 0, 0, 0, 0, 0, 0, 0, 0.5);
+    EXPECT_DOUBLE_EQ(PredictRunTime(ranks, perNode).seconds, 1e-3);
+
+    std::vector<RankWork> two(2);
+    two[0].role = "host";
+    two[1].rank = 1, two[1].role = "PU", two[1].tests = 8000;  // 8 ms over 8 nodes: 1 ms each
+    ExpectRelNear(ProjectToCube(two, contended, 3).seconds, ProjectToCube(two, plain, 3).seconds);
+    ExpectRelNear(ProjectToCube(two, contended, 3).seconds, 1e-3);
+}
+
 }  // namespace
 }  // namespace setmpi
