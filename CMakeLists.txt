@@ -13,6 +13,7 @@ option(SET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(SET_BUILD_TESTS "Build the unit and MPI tests" ON)
 option(SET_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(SET_WITH_EMBREE "Build set_peers, the comparison against Embree 3 (tools/peers)" OFF)
+option(SET_NATIVE "Compile for the build machine's CPU (-march=native; off: a binary for any x86-64)" ON)
 
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(glm REQUIRED)
@@ -26,6 +27,22 @@ add_library(set_flags INTERFACE)
 target_compile_options(set_flags INTERFACE -Wall -Wextra)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(set_flags INTERFACE -O3)
+endif()
+# Floating-point expressions as written, never fused into multiply-adds: the SIMD reading of
+# four faces must compute what reading each alone computes (brick_walk.h), whatever
+# instructions the target CPU offers.
+target_compile_options(set_flags INTERFACE -ffp-contract=off)
+# The build machine's instructions make the SET walk 7-11% faster here (docs/performance.md,
+# session 7). A binary built so may not run on an older CPU: build with -DSET_NATIVE=OFF for
+# cluster nodes unlike the machine that compiles (docs/cluster.md).
+set(SET_ARCH "")
+if(SET_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native SET_HAS_MARCH_NATIVE)
+  if(SET_HAS_MARCH_NATIVE)
+    target_compile_options(set_flags INTERFACE -march=native)
+    set(SET_ARCH ", -march=native")
+  endif()
 endif()
 if(SET_SANITIZE)
   target_compile_options(set_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -48,7 +65,7 @@ add_dependencies(set_common set_git_commit)
 target_compile_definitions(set_common PUBLIC
   GLM_FORCE_XYZW_ONLY
   SET_VERSION="${PROJECT_VERSION}"
-  SET_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  SET_BUILD_TYPE="${CMAKE_BUILD_TYPE}${SET_ARCH}")
 target_link_libraries(set_common
   PUBLIC set_flags glm::glm Threads::Threads
   PRIVATE OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader_double)
