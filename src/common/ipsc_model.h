@@ -18,8 +18,8 @@ struct RankWork {
     uint64_t forwards = 0;        // messages it forwarded for others (e-cube routing hops)
     uint64_t bytesForwarded = 0;  // the bytes of those forwards (0 if not measured: see the doc)
     uint64_t tests = 0;           // ray-primitive intersection tests
-    uint64_t steps = 0;           // traversal steps (brick boxes or slices visited: AU and cached PU walks)
-    uint64_t raysShaded = 0;      // rays this rank traced and shaded (a hit's shading, a shadow ray's answer)
+    uint64_t steps = 0;           // boxes or slices visited, by the AU's and the PU's cached walks
+    uint64_t raysShaded = 0;      // rays this rank traced: a hit shaded, a shadow ray answered
     uint64_t requestsServed = 0;  // object-list requests answered (AU)
     uint64_t trees = 0;           // start rays whose intensity tree this rank traced (PU)
     double busySeconds = 0, idleSeconds = 0;  // measured; not used by the prediction

@@ -381,7 +381,9 @@ const std::vector<OptionSpec>& Specs() {
          [](Options& o, auto& n, auto& v) {
              o.dist.modelCosts = ParseList(n, v, 7, 9);
              for (double c : o.dist.modelCosts) {
-                 if (c < 0) Bad(n, v, "seven to nine costs in seconds (and an exponent), none negative");
+                 if (c < 0) {
+                     Bad(n, v, "seven to nine costs in seconds (and an exponent), none negative");
+                 }
              }
              if (o.dist.modelCosts.size() == 9 && o.dist.modelCosts[8] > 2) {
                  Bad(n, v, "a contention exponent E of at most 2");
@@ -518,8 +520,8 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
         throw UsageError("--marking new needs --walk bricks (the slices hold whole extents)");
     }
     if (options.dist.model == "here" && options.dist.modelCosts.size() < 7) {
-        throw UsageError("--model here needs this machine's costs: --model-costs T,S,H,V,M,B,P[,R[,E]] "
-                         "(scripts/model-check measures them)");
+        throw UsageError("--model here needs this machine's costs: --model-costs "
+                         "T,S,H,V,M,B,P[,R[,E]] (scripts/model-check measures them)");
     }
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {
         throw UsageError("--model-costs goes with --model here");
