@@ -15,6 +15,11 @@ EXR_EQUAL = os.path.join(BUILD, "exr_equal")
 SHARED = os.path.join(ROOT, "..", "shared")
 
 
+# Open MPI's shared-memory transport named: ob1 named spares trying the cm PML at start-up
+# (docs/bench-startup-mpirun.md).
+SHARED_MEMORY = [("pml", "ob1"), ("btl", "self,vader")]
+
+
 def mpirun(np, mca=None):
     """The mpirun prefix for np ranks on this machine (oversubscribed; root allowed)."""
     env = os.environ.copy()

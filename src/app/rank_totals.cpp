@@ -21,6 +21,10 @@ double MaxOverMean(const std::vector<double>& v) {
     return sum > 0 ? mx / (sum / double(v.size())) : 0;
 }
 
+// The boxes or slices a rank's walks visited: the AU's for the requests it served, and a PU's
+// own through the boxes it has cached.
+uint64_t StepsWalked(const RankTotals& t) { return t.render.Total().steps + t.au.store.steps; }
+
 }  // namespace
 
 
@@ -119,7 +123,8 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
         RankReport rr;
         rr.rank = t.rank;
         rr.role = layout.RoleName(t.rank);
-        rr.rays = t.render.Total().rays;
+        const TraceCounters traced = t.render.Total();
+        rr.rays = traced.rays;
         rr.requestsServed = t.au.store.requests;
         rr.messagesSent = t.router.sends;
         rr.bytesSent = t.router.sendBytes;
@@ -136,8 +141,8 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
         rr.requestsSent = t.pu.requests;
         rr.localRequests = t.pu.localRequests;
         rr.requestMessages = t.pu.requestMessages;
-        rr.tests = t.render.Total().attempted;
-        rr.steps = t.render.Total().steps + t.au.store.steps;
+        rr.tests = traced.attempted;
+        rr.steps = StepsWalked(t);
         rr.inputQueueMax = t.pu.inputQueueMax;
         rr.waitQueueMax = t.pu.waitQueueMax;
         rr.inputQueueMean = t.pu.samples ? t.pu.inputQueueSum / double(t.pu.samples) : 0;
@@ -212,9 +217,10 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
         w.bytesSent = t.router.sendBytes;
         w.forwards = t.router.forwards;
         w.bytesForwarded = t.router.forwardBytes;
-        w.tests = t.render.Total().attempted;
-        w.steps = t.render.Total().steps + t.au.store.steps;  // a PU walks its cached boxes
-        w.raysShaded = t.render.Total().rays;
+        const TraceCounters traced = t.render.Total();
+        w.tests = traced.attempted;
+        w.steps = StepsWalked(t);
+        w.raysShaded = traced.rays;
         w.requestsServed = t.au.store.requests;
         w.trees = t.pu.startRays;
         w.busySeconds = t.busy;
@@ -224,10 +230,7 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
     MachineModel machine;
     const bool here = o.dist.model == "here";
     if (here) {
-        if (o.dist.modelCosts.size() < 7) {
-            throw UsageError("--model here needs this machine's costs: --model-costs "
-                             "T,S,H,V,M,B,P[,R[,E]] (scripts/model-check measures them)");
-        }
+        // ParseOptions refuses --model here without seven to nine costs.
         const std::vector<double>& c = o.dist.modelCosts;
         // This machine: the ranks share its cores (the iPSC had a processor per node).
         machine = CalibratedModel(c[0], c[1], c[2], c[3], c[4], c[5], c[6],
