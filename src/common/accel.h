@@ -47,7 +47,36 @@ struct TraceContext {
     // When set, an accelerator describes its walk here, one event a line (--trace-pixel).
     std::string* walkLog = nullptr;
 
+    // The mailbox of a packet of rays (packet_walk.h): the packet's stamp, and the rays of
+    // that packet that tested each primitive id, by bit. Sized at a packet's first use.
+    std::vector<uint32_t> packetStamps;
+    std::vector<uint16_t> packetRays;
+    uint32_t packetStamp = 0;
+
     explicit TraceContext(size_t nPrims = 0) : mailbox(nPrims, 0) {}
+    // Starts a new packet for its mailbox.
+    void NextPacket() {
+        if (packetStamps.size() != mailbox.size()) {
+            packetStamps.assign(mailbox.size(), 0u);
+            packetRays.assign(mailbox.size(), 0u);
+        }
+        if (++packetStamp == 0) {
+            std::fill(packetStamps.begin(), packetStamps.end(), 0u);
+            packetStamp = 1;
+        }
+    }
+    // Whether ray `lane` of the current packet meets primitive `id` for the first time;
+    // records that it has.
+    bool FirstInPacket(uint32_t id, int lane) {
+        if (packetStamps[id] != packetStamp) {
+            packetStamps[id] = packetStamp;
+            packetRays[id] = 0;
+        }
+        const uint16_t bit = uint16_t(1u << lane);
+        if (packetRays[id] & bit) return false;
+        packetRays[id] = uint16_t(packetRays[id] | bit);
+        return true;
+    }
     // Starts a new ray for mailboxing; clears the stamps when the counter wraps. Called by the
     // accelerator that mailboxes, once per query.
     void NextRay() {
@@ -64,6 +93,14 @@ public:
     virtual std::string Name() const = 0;
     // Nearest hit in ray.t (ties to the lower id); an invalid Hit for a miss.
     virtual Hit Intersect(const Ray& ray, TraceContext& ctx) const = 0;
+    // Nearest hits of n rays, into hits[0..n). One by one here; SET walks coherent rays
+    // (a tile of eye rays) together, in packets.
+    virtual void IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
+        for (size_t i = 0; i < n; ++i) hits[i] = Intersect(rays[i], ctx);
+    }
+    // Whether IntersectMany gains from coherent rays given together: the renderer then
+    // hands it its eye rays by tiles.
+    virtual bool TracesPackets() const { return false; }
     // Any hit in ray.t (shadow rays).
     virtual bool Occluded(const Ray& ray, TraceContext& ctx) const = 0;
     // Occluded for each of n rays (the shadow rays of one hit point), into occluded[0..n).

@@ -13,6 +13,7 @@ SetOptions ToSetOptions(const Options& o) {
     so.brickGrid = o.brickGrid;
     so.marking = o.marking;
     so.blankBypass = o.blankBypass;
+    so.packets = o.packets;
     so.emptySkip = o.columnSkip;
     if (o.cellsX > 0) {
         so.cellsU = o.cellsX;

@@ -173,6 +173,14 @@ const std::vector<OptionSpec>& Specs() {
                  Bad(n, v, "cubical, all, or a comma list of sphere, plane and new");
              }
          }},
+        {"--packets", "on|off", "on",
+         "SET brick walk: eye rays walk the boxes in packets of 4 x 4 pixels, each box read "
+         "once for all 16 (the hits are the same; steps count a packet's box once)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "on") o.packets = true;
+             else if (v == "off") o.packets = false;
+             else Bad(n, v, "on or off");
+         }},
         {"--no-blank-bypass", "", "bypass on",
          "SET slice walk: no octree marking of blank volumes (dissertation 5.5.3)",
          [](Options& o, auto&, auto&) { o.blankBypass = false; }},

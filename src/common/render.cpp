@@ -118,6 +118,15 @@ void Renderer::TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuf
 Hit Renderer::TraceEye(const Ray& ray, size_t k, bool record, FrameBuffers& buffers,
                        TraceContext& ctx, RenderStats& stats) const {
     const Hit hit = accel_.Intersect(ray, ctx);
+    RecordEye(ray, hit, k, record, buffers, stats);
+    // The eye ray's own counters; shading moves shadow-ray work to stats.shadow.
+    stats.eye += ctx.counters;
+    ctx.counters = TraceCounters{};
+    return hit;
+}
+
+void Renderer::RecordEye(const Ray& ray, const Hit& hit, size_t k, bool record,
+                         FrameBuffers& buffers, RenderStats& stats) const {
     if (hit.Valid()) ++stats.primaryHit;
     if (record) {
         buffers.ids[k] = hit.primId;
@@ -128,10 +137,12 @@ Hit Renderer::TraceEye(const Ray& ray, size_t k, bool record, FrameBuffers& buff
                 std::abs(glm::dot(ray.dir, GeometricNormal(scene_, uint32_t(hit.primId), p)));
         }
     }
-    // The eye ray's own counters; shading moves shadow-ray work to stats.shadow.
-    stats.eye += ctx.counters;
-    ctx.counters = TraceCounters{};
-    return hit;
+}
+
+void Renderer::BelowEye(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
+                        TraceContext& ctx, RenderStats& stats) const {
+    if (options_.mode == Mode::kShade) buffers.color[k] = Shade(ray, hit, 1, 1.0f, ctx, stats);
+    if (options_.mode == Mode::kSecondary) TraceSecondary(ray, hit, k, buffers, ctx, stats);
 }
 
 namespace {
@@ -194,8 +205,7 @@ void Renderer::TracePoint(int i, int row, FrameBuffers& buffers, TraceContext& c
     } else {
         const Ray ray = GridRay(i, row);
         const Hit hit = TraceEye(ray, k, true, buffers, ctx, stats);
-        if (options_.mode == Mode::kShade) buffers.color[k] = Shade(ray, hit, 1, 1.0f, ctx, stats);
-        if (options_.mode == Mode::kSecondary) TraceSecondary(ray, hit, k, buffers, ctx, stats);
+        BelowEye(ray, hit, k, buffers, ctx, stats);
     }
     if (!options_.aovCost) return;
     const TraceCounters after = stats.Total();
@@ -212,8 +222,49 @@ void Renderer::TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx,
     for (int i = 0; i < frame_.GridWidth(); ++i) TracePoint(i, row, buffers, ctx, stats);
 }
 
+bool Renderer::TilesEyeRays() const {
+    // One eye ray a grid point, and no per-point cost (a packet's work is shared).
+    const bool sampled = options_.mode == Mode::kShade && !frame_.corners &&
+                         (options_.spp > 1 || options_.adaptive > 0.0f);
+    return accel_.TracesPackets() && !sampled && !options_.aovCost;
+}
+
+void Renderer::TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
+                         RenderStats& stats) const {
+    const int gw = frame_.GridWidth();
+    for (int i0 = 0; i0 < gw; i0 += kTileSide) {
+        Ray rays[kTileSide * kTileSide];
+        size_t ks[kTileSide * kTileSide];
+        size_t n = 0;
+        for (int row = row0; row < row0 + nRows; ++row) {
+            for (int i = i0; i < std::min(gw, i0 + kTileSide); ++i) {
+                rays[n] = GridRay(i, row);
+                ks[n++] = size_t(row) * size_t(gw) + size_t(i);
+            }
+        }
+        Hit hits[kTileSide * kTileSide];
+        accel_.IntersectMany(rays, n, ctx, hits);
+        stats.eye += ctx.counters;
+        ctx.counters = TraceCounters{};
+        for (size_t q = 0; q < n; ++q) {
+            RecordEye(rays[q], hits[q], ks[q], true, buffers, stats);
+            BelowEye(rays[q], hits[q], ks[q], buffers, ctx, stats);
+        }
+    }
+}
+
 bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
                           RenderStats& stats, ProgressBar* progress) const {
+    // Work by bands: kTileSide consecutive rows traced by tiles when the accelerator walks
+    // packets, else one row.
+    std::vector<std::pair<size_t, int>> bands;  // first index into rows, rows in the band
+    const int side = TilesEyeRays() ? kTileSide : 1;
+    for (size_t r = 0; r < rows.size();) {
+        int m = 1;
+        while (m < side && r + size_t(m) < rows.size() && rows[r + size_t(m)] == rows[r] + m) ++m;
+        bands.emplace_back(r, m);
+        r += size_t(m);
+    }
     std::atomic<size_t> next{0};
     const int nThreads = std::max(1, options_.threads);
     std::vector<RenderStats> perThread(static_cast<size_t>(nThreads));
@@ -222,13 +273,18 @@ bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
         RenderStats& st = perThread[size_t(tid)];
         for (;;) {
             if (Interrupted()) return;
-            const size_t r = next.fetch_add(1);
-            if (r >= rows.size()) return;
+            const size_t b = next.fetch_add(1);
+            if (b >= bands.size()) return;
+            const auto [r, m] = bands[b];
             const uint64_t raysBefore = st.eye.rays + st.shadow.rays + st.secondary.rays;
-            TraceRow(rows[r], buffers, ctx, st);
+            if (side > 1) {
+                TraceBand(rows[r], m, buffers, ctx, st);
+            } else {
+                TraceRow(rows[r], buffers, ctx, st);
+            }
             if (progress) {
-                progress->Advance(1, st.eye.rays + st.shadow.rays + st.secondary.rays -
-                                         raysBefore);
+                progress->Advance(size_t(m), st.eye.rays + st.shadow.rays + st.secondary.rays -
+                                                 raysBefore);
             }
         }
     };

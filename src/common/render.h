@@ -68,6 +68,15 @@ public:
 
 private:
     void TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
+    // Eye rays by kTileSide x kTileSide tiles (the accelerator's packets): nRows grid rows
+    // from row0, each point then shaded (or its secondary rays traced) as TracePoint does.
+    static constexpr int kTileSide = 4;
+    bool TilesEyeRays() const;
+    void TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
+                   RenderStats& stats) const;
+    // What follows a grid point's eye ray: its shading (mode shade) or its secondary rays.
+    void BelowEye(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
+                  TraceContext& ctx, RenderStats& stats) const;
     // Whitted (1980) with the SPD conventions: the colour of `ray`, whose nearest hit is
     // `hit`, at depth `depth` of the intensity tree (the eye ray is 1): ambient, Lambert and
     // Phong per light with shadow rays, then reflection and refraction rays below maxDepth.
@@ -94,6 +103,9 @@ private:
     // Traces one eye ray; records the hit in the buffers when `record`.
     Hit TraceEye(const Ray& ray, size_t k, bool record, FrameBuffers& buffers, TraceContext& ctx,
                  RenderStats& stats) const;
+    // Counts an eye ray's hit and, when `record`, writes it (id, t, cosine) to the buffers.
+    void RecordEye(const Ray& ray, const Hit& hit, size_t k, bool record, FrameBuffers& buffers,
+                   RenderStats& stats) const;
     // Mode kSecondary: the random ray (its hit goes to ids and t) and the shadow rays from
     // the eye ray's hit; the colour is the share of lights seen.
     void TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,

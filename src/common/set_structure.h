@@ -45,6 +45,7 @@ struct SetOptions {
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
     bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
+    bool packets = true;         // brick walk: coherent rays walk in packets (packet_walk.h)
     // A column index per axis: a grid of columns across the slices, each listing the slices
     // with a face reaching into it, so a ray that stays in a column skips the slices between.
     bool emptySkip = true;

@@ -194,6 +194,13 @@ void ExpectTracerMatches(const SetTracer& set, const std::vector<Ray>& rays,
     EXPECT_EQ(CompareHits(rays, expected, hits), "");
     EXPECT_EQ(ctx.counters.rays, rays.size());
     EXPECT_EQ(occCtx.counters.rays, rays.size());
+    // The same rays given together, 16 at a time in list order (packets where the options
+    // allow them: random rays make incoherent packets, pixel rows coherent ones).
+    TraceContext manyCtx(nPrims);
+    std::vector<Hit> many(rays.size());
+    set.IntersectMany(rays.data(), rays.size(), manyCtx, many.data());
+    EXPECT_EQ(CompareHits(rays, expected, many), "") << "IntersectMany";
+    EXPECT_EQ(manyCtx.counters.rays, rays.size());
 }
 
 // The brute force's answers for `rays`, with interval-edge variants of the hits put first.
