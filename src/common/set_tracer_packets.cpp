@@ -4,6 +4,7 @@
 // those of brute force; rays the packet cannot take walk alone.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "packet_walk.h"
 #include "primitives.h"
@@ -33,42 +34,114 @@ void SetTracer::IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit*
     }
 }
 
-void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
-    SetRayFrame frames[kPacketRays];
-    LaneMask usable = 0;  // in the box, and within the bricks' margin (as Trace decides)
-    float sum[3] = {0.0f, 0.0f, 0.0f};
+namespace {
+
+// BeginSetRay (set_ray_frame.h) for a packet's rays at once, lane by lane the same float
+// operations, so every ray starts as it would alone: its box interval [tStart, tEnd] where
+// `inBox`, and whether it starts outside the box. Lanes from n on are left out.
+struct PacketStart {
+    Lanes tStart, tEnd;
+    LaneMask inBox = 0, startsOutside = 0;
+};
+
+PacketStart BeginPacketRays(const Ray* rays, size_t n, const Aabb& box, float scale,
+                            RayPacket& p) {
+    alignas(64) float tmin[kPacketRays] = {}, tmax[kPacketRays] = {};
     for (size_t l = 0; l < n; ++l) {
-        hits[l] = Hit{};
-        SetRayFrame& f = frames[l];
-        if (!BeginSetRay(rays[l], set_.Box(), set_.Scale(), f)) continue;
-        if (!(3.0f * f.Tolerance(f.tEnd) <= bricks_.margin)) continue;
-        usable |= 1u << l;
-        sum[0] += f.d.x;
-        sum[1] += f.d.y;
-        sum[2] += f.d.z;
+        for (int x = 0; x < 3; ++x) {
+            p.o[x][l] = rays[l].origin[x];
+            p.d[x][l] = rays[l].dir[x];
+        }
+        tmin[l] = rays[l].t.min;
+        tmax[l] = rays[l].t.max;
     }
+    for (size_t l = n; l < size_t(kPacketRays); ++l) {
+        for (int x = 0; x < 3; ++x) p.d[x][l] = 1.0f;  // harmless values, left out below
+    }
+    const LaneMask lanes = n >= size_t(kPacketRays) ? ~0u >> (32 - kPacketRays)
+                                                      : (1u << n) - 1u;
+    Lanes o[3], d[3], inv[3];
+    for (int x = 0; x < 3; ++x) {
+        o[x] = LoadLanes(p.o[x]);
+        d[x] = LoadLanes(p.d[x]);
+        inv[x] = 1.0f / d[x];
+        std::memcpy(p.inv[x], &inv[x], sizeof inv[x]);
+    }
+    const Lanes oMag = LaneMax(LaneMax(LaneAbs(o[0]), LaneAbs(o[1])), LaneAbs(o[2]));
+    std::memcpy(p.oMag, &oMag, sizeof oMag);
+    p.scale = scale;
+    auto tolerance = [&](const Lanes& t) { return kPointRel * ((oMag + LaneAbs(t)) + scale); };
+    const Lanes wMin = LoadLanes(tmin) - tolerance(LoadLanes(tmin));
+    const Lanes wMax = LoadLanes(tmax) + tolerance(LoadLanes(tmax));
+    // IntersectBox: its slab test, with its comparisons.
+    Lanes t0 = wMin, t1 = wMax;
+    LaneMask miss = 0;
+    for (int x = 0; x < 3; ++x) {
+        const Lanes lo = Splat(box.lo[x]), hi = Splat(box.hi[x]);
+        const LaneBools parallel = LaneAbs(inv[x]) == kInf;
+        miss |= Bits(parallel & ((o[x] < lo) | (o[x] > hi)));
+        const Lanes tNear = (lo - o[x]) * inv[x], tFar = (hi - o[x]) * inv[x];
+        const LaneBools swap = tNear > tFar;
+        const Lanes n0 = swap ? tFar : tNear;
+        const Lanes f0 = (swap ? tNear : tFar) * (1 + 2 * Gamma(3));
+        t0 = parallel ? t0 : (n0 > t0 ? n0 : t0);
+        t1 = parallel ? t1 : (f0 < t1 ? f0 : t1);
+        miss |= Bits(t0 > t1);
+    }
+    PacketStart s;
+    s.tStart = t0;
+    s.tEnd = t1;
+    s.inBox = lanes & ~miss;
+    const Lanes tol0 = 2.0f * tolerance(wMin);
+    LaneBools outside = LaneAbs(wMin) == kInf;  // isfinite(wMin) is false: never outside
+    outside = ~outside & ~(wMin != wMin);
+    LaneBools off = LaneBools{} != 0;
+    for (int x = 0; x < 3; ++x) {
+        const Lanes p0 = o[x] + wMin * d[x];
+        off |= (p0 < box.lo[x] - tol0) | (p0 > box.hi[x] + tol0);
+    }
+    s.startsOutside = Bits(outside & off) & s.inBox;
+    return s;
+}
+
+}  // namespace
+
+void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
+    RayPacket p;
+    const PacketStart start = BeginPacketRays(rays, n, set_.Box(), set_.Scale(), p);
+    const Lanes oMag = LoadLanes(p.oMag);
+    auto tolerance = [&](const Lanes& t) { return kPointRel * ((oMag + LaneAbs(t)) + p.scale); };
+    // Usable as Trace decides: in the box, and within the bricks' margin.
+    const LaneMask usable = start.inBox & Bits(3.0f * tolerance(start.tEnd) <= bricks_.margin);
     // The packet's axis: the one its rays move along most, and the rays moving its way.
+    float sum[3] = {0.0f, 0.0f, 0.0f};
+    for (LaneMask m = usable; m != 0; m &= m - 1) {
+        for (int x = 0; x < 3; ++x) sum[x] += p.d[x][__builtin_ctz(m)];
+    }
     int a = 0;
     for (int x = 1; x < 3; ++x) {
         if (std::abs(sum[x]) > std::abs(sum[a])) a = x;
     }
-    LaneMask packet = 0;
-    for (LaneMask m = usable; m != 0; m &= m - 1) {
-        const int l = __builtin_ctz(m);
-        const float da = frames[l].d[a], ia = frames[l].inv[a];
-        if (da * sum[a] > 0.0f && std::isfinite(ia)) packet |= 1u << l;
-    }
+    const Lanes da = LoadLanes(p.d[a]);
+    LaneMask packet = usable & Bits(da * sum[a] > 0.0f) & Bits(LaneAbs(LoadLanes(p.inv[a])) < kInf);
     if (__builtin_popcount(packet) < kMinPacketRays) packet = 0;
     for (size_t l = 0; l < n; ++l) {
-        if ((packet >> l) & 1u) continue;
-        hits[l] = SetTracer::Intersect(rays[l], ctx);  // counts the ray, in the box or not
+        if ((packet >> l) & 1u) {
+            hits[l] = Hit{};
+        } else {
+            hits[l] = SetTracer::Intersect(rays[l], ctx);  // counts the ray, in the box or not
+        }
     }
     if (packet == 0) return;
 
     ctx.NextPacket();
-    RayPacket p{};
-    p.scale = set_.Scale();
-    float tEndSlack[kPacketRays];
+    ctx.counters.rays += uint64_t(__builtin_popcount(packet));
+    const Lanes tMin = start.tStart - tolerance(start.tStart);
+    const Lanes tEndSlack = start.tEnd + tolerance(start.tEnd);
+    const Lanes tol = tolerance(LaneMax(LaneAbs(tMin), tEndSlack));
+    std::memcpy(p.tMin, &tMin, sizeof tMin);
+    std::memcpy(p.limit, &tEndSlack, sizeof tEndSlack);
+    std::memcpy(p.tol, &tol, sizeof tol);
     auto test = [&](int l, uint32_t id) {
         if (!ctx.FirstInPacket(id, l)) {
             ++ctx.counters.avoided;
@@ -79,27 +152,17 @@ void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hi
         if (!IntersectPrimitive(scene_, id, rays[l], t)) return;
         ++ctx.counters.testHits;
         if (Closer(t, int32_t(id), hits[l])) hits[l] = Hit{t, int32_t(id)};
-        p.limit[l] = std::min(tEndSlack[l], hits[l].t + frames[l].Tolerance(hits[l].t));
+        const float bestT = hits[l].t;
+        p.limit[l] = std::min(tEndSlack[l],
+                              bestT + kPointRel * (p.oMag[l] + std::abs(bestT) + p.scale));
     };
-    for (LaneMask m = packet; m != 0; m &= m - 1) {
+    // The Initial_List, as Trace takes it (none for a ray from outside the box).
+    for (LaneMask m = packet & ~start.startsOutside; m != 0; m &= m - 1) {
         const int l = __builtin_ctz(m);
-        const SetRayFrame& f = frames[l];
-        ++ctx.counters.rays;
-        for (int x = 0; x < 3; ++x) {
-            p.o[x][l] = f.o[x];
-            p.d[x][l] = f.d[x];
-            p.inv[x][l] = f.inv[x];
-        }
-        p.oMag[l] = f.oMag;
-        p.tMin[l] = f.tStart - f.Tolerance(f.tStart);
-        tEndSlack[l] = f.tEnd + f.Tolerance(f.tEnd);
-        p.limit[l] = tEndSlack[l];
-        p.tol[l] = f.Tolerance(std::max(std::abs(p.tMin[l]), tEndSlack[l]));
-        // The Initial_List, as Trace takes it (none for a ray from outside the box).
-        if (!f.startsOutside) {
-            locator_->ForEachContaining(f.o + f.tStart * f.d, f.Tolerance(f.tStart),
-                                        [&](uint32_t id) { test(l, id); });
-        }
+        const float ts = start.tStart[l];
+        const Vec3 o(p.o[0][l], p.o[1][l], p.o[2][l]), d(p.d[0][l], p.d[1][l], p.d[2][l]);
+        locator_->ForEachContaining(o + ts * d, kPointRel * (p.oMag[l] + std::abs(ts) + p.scale),
+                                    [&](uint32_t id) { test(l, id); });
     }
     p.live = packet;
     WalkPacket(bricks_, p, a, [&](int l, uint32_t id, float) { test(l, id); },
