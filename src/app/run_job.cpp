@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <type_traits>
@@ -172,6 +173,31 @@ int RunJob(MpiSession& mpi, const Options& options) {
                     (unsigned long long)ctx.counters.steps);
         std::printf("brute force: %s\n",
                     ref.primId == hit.primId && ref.t == hit.t ? "the same hit" : "DIFFERS");
+        if (accel->TracesPackets()) {
+            // In a render the ray walks with its 4 x 4 tile (Renderer::TraceBand).
+            const int side = Renderer::kTileSide;
+            const int x0 = px - px % side, y0 = py - py % side;
+            const int x1 = std::min(x0 + side, frame.GridWidth()) - 1;
+            const int y1 = std::min(y0 + side, frame.GridHeight()) - 1;
+            std::vector<Ray> tile;
+            size_t mine = 0;
+            for (int j = y0; j <= y1; ++j) {
+                for (int i = x0; i <= x1; ++i) {
+                    if (i == px && j == py) mine = tile.size();
+                    tile.push_back(frame.corners ? camera.CornerRay(i, j, frame.width, frame.height)
+                                                 : camera.PixelRay(i, j, frame.width, frame.height));
+                }
+            }
+            std::vector<Hit> hits(tile.size());
+            TraceContext packetCtx(scene.NumPrims());
+            accel->IntersectMany(tile.data(), tile.size(), packetCtx, hits.data());
+            std::printf("in a render it walks in the packet of pixels (%d, %d) to (%d, %d): %llu "
+                        "steps for its %zu rays, %llu tests; its hit there: %s\n",
+                        x0, y0, x1, y1, (unsigned long long)packetCtx.counters.steps, tile.size(),
+                        (unsigned long long)packetCtx.counters.attempted,
+                        hits[mine].primId == hit.primId && hits[mine].t == hit.t ? "the same"
+                                                                                  : "DIFFERS");
+        }
         return 0;
     }
 

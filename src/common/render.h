@@ -53,6 +53,8 @@ struct FrameBuffers {
 
 class Renderer {
 public:
+    // Where the accelerator walks packets, eye rays go to it by tiles of this side.
+    static constexpr int kTileSide = 4;
     Renderer(const Scene& scene, const Accelerator& accel, const Options& options,
              const FrameSpec& frame);
     // Traces the given grid rows into `buffers` with options.threads threads. Stops early
@@ -70,7 +72,6 @@ private:
     void TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
     // Eye rays by kTileSide x kTileSide tiles (the accelerator's packets): nRows grid rows
     // from row0, each point then shaded (or its secondary rays traced) as TracePoint does.
-    static constexpr int kTileSide = 4;
     bool TilesEyeRays() const;
     void TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
                    RenderStats& stats) const;

@@ -46,6 +46,8 @@ PY
 expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300
 grep -q "  box (" out.txt || fail "trace-pixel shows no boxes of the brick walk"
 grep -q "brute force: the same hit" out.txt || fail "trace-pixel: SET and brute force differ"
+grep -q "in a render it walks in the packet of pixels (256, 300) to (259, 303): .*its hit there: the same" out.txt \
+    || fail "trace-pixel: no packet, or the packet's hit differs: $(tail -1 out.txt)"
 expect_exit 0 "trace-pixel slices" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set \
     --walk slices --trace-pixel 256,300
 grep -q "  slice " out.txt || fail "trace-pixel --walk slices shows no slices"
