@@ -1,7 +1,8 @@
-// The brick walk of a packet of up to 16 rays at once (`--packets`, on by default): coherent
-// rays (a 4 x 4 tile of eye rays) pass through mostly the same boxes, so the packet reads
-// each box once and tests each face it lists against all its rays in one 16-lane operation,
-// instead of every ray stepping through and reading the same boxes alone (brick_walk.h).
+// The brick walk of a packet of rays at once (`--packets`; kPacketRays rays, 16 with AVX-512,
+// packet_lanes.h): coherent rays (a 4 x 4 tile of eye rays) pass through mostly the same
+// boxes, so the packet reads each box once and tests each face it lists against all its rays
+// in one vector operation, instead of every ray stepping through and reading the same boxes
+// alone (brick_walk.h).
 //
 // Order: the packet's rays all move the same way along one axis a (the caller sees to it),
 // so the walk goes slab by slab of the coarse grid along a, and in each coarse box slab by
@@ -37,7 +38,7 @@
 #include <cstdint>
 
 #include "brick_walk.h"
-#include "lanes16.h"
+#include "packet_lanes.h"
 #include "set_bricks.h"
 #include "set_ray_frame.h"
 

@@ -1,10 +1,10 @@
-// SetTracer's packets: up to 16 rays that move the same way along one axis walk the bricks
+// SetTracer's packets: up to kPacketRays rays (16 with AVX-512) that move the same way along
+// one axis walk the bricks
 // together (packet_walk.h). Each ray starts as SetTracer::Trace starts it (its frame, its
 // Initial_List), so the argument of set_tracer.cpp and the packet walk's own make the hits
 // those of brute force; rays the packet cannot take walk alone.
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "packet_walk.h"
 #include "primitives.h"
@@ -15,7 +15,7 @@ namespace setmpi {
 namespace {
 
 // A packet of fewer rays than this costs more than their walks alone.
-constexpr int kMinPacketRays = 4;
+constexpr int kMinPacketRays = kPacketRays / 4 > 2 ? kPacketRays / 4 : 2;
 
 }  // namespace
 
@@ -58,17 +58,16 @@ PacketStart BeginPacketRays(const Ray* rays, size_t n, const Aabb& box, float sc
     for (size_t l = n; l < size_t(kPacketRays); ++l) {
         for (int x = 0; x < 3; ++x) p.d[x][l] = 1.0f;  // harmless values, left out below
     }
-    const LaneMask lanes = n >= size_t(kPacketRays) ? ~0u >> (32 - kPacketRays)
-                                                      : (1u << n) - 1u;
+    const LaneMask lanes = n >= size_t(kPacketRays) ? kAllLanes : (1u << n) - 1u;
     Lanes o[3], d[3], inv[3];
     for (int x = 0; x < 3; ++x) {
         o[x] = LoadLanes(p.o[x]);
         d[x] = LoadLanes(p.d[x]);
         inv[x] = 1.0f / d[x];
-        std::memcpy(p.inv[x], &inv[x], sizeof inv[x]);
+        StoreLanes(p.inv[x], inv[x]);
     }
     const Lanes oMag = LaneMax(LaneMax(LaneAbs(o[0]), LaneAbs(o[1])), LaneAbs(o[2]));
-    std::memcpy(p.oMag, &oMag, sizeof oMag);
+    StoreLanes(p.oMag, oMag);
     p.scale = scale;
     auto tolerance = [&](const Lanes& t) { return kPointRel * ((oMag + LaneAbs(t)) + scale); };
     const Lanes wMin = LoadLanes(tmin) - tolerance(LoadLanes(tmin));
@@ -139,9 +138,9 @@ void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hi
     const Lanes tMin = start.tStart - tolerance(start.tStart);
     const Lanes tEndSlack = start.tEnd + tolerance(start.tEnd);
     const Lanes tol = tolerance(LaneMax(LaneAbs(tMin), tEndSlack));
-    std::memcpy(p.tMin, &tMin, sizeof tMin);
-    std::memcpy(p.limit, &tEndSlack, sizeof tEndSlack);
-    std::memcpy(p.tol, &tol, sizeof tol);
+    StoreLanes(p.tMin, tMin);
+    StoreLanes(p.limit, tEndSlack);
+    StoreLanes(p.tol, tol);
     auto test = [&](int l, uint32_t id) {
         if (!ctx.FirstInPacket(id, l)) {
             ++ctx.counters.avoided;

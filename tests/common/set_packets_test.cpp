@@ -164,7 +164,7 @@ TEST(SetPackets, CoherentBundlesEqualBruteForce) {
         }
     }
     // A packet reads a box once for all its rays: far fewer steps than its rays alone take.
-    EXPECT_LT(4 * packetSteps, singleSteps);
+    EXPECT_LT(2 * packetSteps, singleSteps);
 }
 
 // The any-hit queries, the markings and the slice walk trace one ray at a time: IntersectMany
