@@ -173,9 +173,10 @@ const std::vector<OptionSpec>& Specs() {
                  Bad(n, v, "cubical, all, or a comma list of sphere, plane and new");
              }
          }},
-        {"--packets", "on|off", "on",
-         "SET brick walk: eye rays walk the boxes in packets of 4 x 4 pixels, each box read "
-         "once for all 16 (the hits are the same; steps count a packet's box once)",
+        {"--packets", "on|off", kPacketsByDefault ? "on" : "off (a build without AVX)",
+         "SET brick walk: eye rays walk the boxes in packets (4 x 4 pixels; 16, 8 or 4 rays as "
+         "the build's vectors hold), each box read once for all (the hits are the same; steps "
+         "count a packet's box once)",
          [](Options& o, auto& n, auto& v) {
              if (v == "on") o.packets = true;
              else if (v == "off") o.packets = false;

@@ -37,6 +37,16 @@ enum class SetWalk {
 // through both and keeping the cheaper, or forced.
 enum class BrickGrid { kAuto, kCoarse, kFine };
 
+// Whether coherent rays walk in packets unless told (--packets): where the build's vectors
+// hold 8 floats or more (AVX; the packet is as wide, packet_lanes.h). With SSE2 alone a packet
+// holds 4 rays, which gains 0-17% on seven SPD scenes and loses 18% on lattice
+// (docs/bench-primary-portable.md).
+#if defined(__AVX__)
+inline constexpr bool kPacketsByDefault = true;
+#else
+inline constexpr bool kPacketsByDefault = false;
+#endif
+
 struct SetOptions {
     SetWalk walk = SetWalk::kBricks;
     BrickGrid brickGrid = BrickGrid::kAuto;
@@ -45,7 +55,7 @@ struct SetOptions {
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
     bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
-    bool packets = true;         // brick walk: coherent rays walk in packets (packet_walk.h)
+    bool packets = kPacketsByDefault;  // brick walk: coherent rays in packets (packet_walk.h)
     // A column index per axis: a grid of columns across the slices, each listing the slices
     // with a face reaching into it, so a ray that stays in a column skips the slices between.
     bool emptySkip = true;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# SET's packets (--packets, on by default) change how eye rays walk, never what they hit: in
+# SET's packets (--packets, on by default where the build has AVX) change how eye rays walk, never what they hit: in
 # every mode, with the SPD corner grid, an image width that is not a multiple of the 4 x 4
 # tiles and two threads, the pixels, hit maps and ray counts equal those of every eye ray
 # walking alone; and the packets are really walked (fewer eye-ray steps).
@@ -14,7 +14,7 @@ for scene in balls_2 mount_2 tetra_2; do
             hits=()  # a hit map where the mode has one
             [[ $mode != shade || $grid == *--spd* ]] && hits=(--hits)
             rm -f on.bin off.bin
-            expect_exit 0 "$what, packets" -- "$SET_MPI" "${args[@]}" -o on.exr \
+            expect_exit 0 "$what, packets" -- "$SET_MPI" "${args[@]}" --packets on -o on.exr \
                 ${hits:+"${hits[@]}" on.bin} --stats on.json || continue
             expect_exit 0 "$what, alone" -- "$SET_MPI" "${args[@]}" --packets off -o off.exr \
                 ${hits:+"${hits[@]}" off.bin} --stats off.json || continue

@@ -43,7 +43,8 @@ assert all(s["slices"][a] > 0 for a in "xyz"), s["slices"]
 assert s["cells"] > 0 and 0 <= s["empty_cells_pct"] <= 100, s
 PY
 # --trace-pixel prints SET's walk of one ray and checks it against brute force.
-expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300
+expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300 \
+    --packets on
 grep -q "  box (" out.txt || fail "trace-pixel shows no boxes of the brick walk"
 grep -q "brute force: the same hit" out.txt || fail "trace-pixel: SET and brute force differ"
 grep -q "in a render it walks in the packet of pixels (256, 300) to (259, 303): .*its hit there: the same" out.txt \

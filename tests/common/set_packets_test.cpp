@@ -152,7 +152,9 @@ TEST(SetPackets, CoherentBundlesEqualBruteForce) {
             if (layout == testutil::Layout::kClustered) so.maxSize = 0.03;
             if (size.nPrims == 1) so.maxSize = 0.5;
             const Scene scene = testutil::RandomScene(so);
-            const SetTracer set(scene, SetOptions{});
+            SetOptions packets;
+            packets.packets = true;  // the default only where the build has AVX
+            const SetTracer set(scene, packets);
             ASSERT_TRUE(set.TracesPackets());
             ExpectBundlesExact(scene, set, size.nBundles, seed,
                                std::string(layout == testutil::Layout::kSpread ? "spread"
