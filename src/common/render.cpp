@@ -195,8 +195,7 @@ Vec3 Renderer::SamplePixel(int i, int j, size_t k, FrameBuffers& buffers, TraceC
 
 void Renderer::TracePoint(int i, int row, FrameBuffers& buffers, TraceContext& ctx,
                           RenderStats& stats) const {
-    const bool sampled =
-        options_.mode == Mode::kShade && !frame_.corners && (options_.spp > 1 || options_.adaptive > 0.0f);
+    const bool sampled = SamplesPixels();
     const size_t k = size_t(row) * size_t(frame_.GridWidth()) + size_t(i);
     // The point's cost, only when --aov cost asks for it: Total() sums every counter.
     const TraceCounters before = options_.aovCost ? stats.Total() : TraceCounters{};
@@ -222,11 +221,14 @@ void Renderer::TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx,
     for (int i = 0; i < frame_.GridWidth(); ++i) TracePoint(i, row, buffers, ctx, stats);
 }
 
+bool Renderer::SamplesPixels() const {
+    return options_.mode == Mode::kShade && !frame_.corners &&
+           (options_.spp > 1 || options_.adaptive > 0.0f);
+}
+
 bool Renderer::TilesEyeRays() const {
     // One eye ray a grid point, and no per-point cost (a packet's work is shared).
-    const bool sampled = options_.mode == Mode::kShade && !frame_.corners &&
-                         (options_.spp > 1 || options_.adaptive > 0.0f);
-    return accel_.TracesPackets() && !sampled && !options_.aovCost;
+    return accel_.TracesPackets() && !SamplesPixels() && !options_.aovCost;
 }
 
 void Renderer::TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,

@@ -73,6 +73,8 @@ private:
     // Eye rays by kTileSide x kTileSide tiles (the accelerator's packets): nRows grid rows
     // from row0, each point then shaded (or its secondary rays traced) as TracePoint does.
     bool TilesEyeRays() const;
+    // Mode shade with --spp or --adaptive: several eye rays a pixel (SamplePixel).
+    bool SamplesPixels() const;
     void TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
                    RenderStats& stats) const;
     // What follows a grid point's eye ray: its shading (mode shade) or its secondary rays.

@@ -14,6 +14,8 @@ namespace setmpi {
 
 namespace {
 
+// The packet mailbox keeps a ray's bit in 16 (TraceContext::FirstInPacket).
+static_assert(kPacketRays <= 16);
 // A packet of fewer rays than this costs more than their walks alone.
 constexpr int kMinPacketRays = kPacketRays / 4 > 2 ? kPacketRays / 4 : 2;
 
