@@ -47,34 +47,33 @@ struct TraceContext {
     // When set, an accelerator describes its walk here, one event a line (--trace-pixel).
     std::string* walkLog = nullptr;
 
-    // The mailbox of a packet of rays (packet_walk.h): the packet's stamp, and the rays of
-    // that packet that tested each primitive id, by bit. Sized at a packet's first use.
-    std::vector<uint32_t> packetStamps;
-    std::vector<uint16_t> packetRays;
+    // The mailbox of a packet of rays (packet_walk.h): per primitive id, the packet that last
+    // met it and which of that packet's rays did, by bit (side by side: one cache line to
+    // read). Sized at a packet's first use.
+    struct PacketMark {
+        uint32_t stamp = 0;
+        uint16_t rays = 0;
+    };
+    std::vector<PacketMark> packetMarks;
     uint32_t packetStamp = 0;
 
     explicit TraceContext(size_t nPrims = 0) : mailbox(nPrims, 0) {}
     // Starts a new packet for its mailbox.
     void NextPacket() {
-        if (packetStamps.size() != mailbox.size()) {
-            packetStamps.assign(mailbox.size(), 0u);
-            packetRays.assign(mailbox.size(), 0u);
-        }
+        if (packetMarks.size() != mailbox.size()) packetMarks.assign(mailbox.size(), PacketMark{});
         if (++packetStamp == 0) {
-            std::fill(packetStamps.begin(), packetStamps.end(), 0u);
+            std::fill(packetMarks.begin(), packetMarks.end(), PacketMark{});
             packetStamp = 1;
         }
     }
     // Whether ray `lane` of the current packet meets primitive `id` for the first time;
     // records that it has.
     bool FirstInPacket(uint32_t id, int lane) {
-        if (packetStamps[id] != packetStamp) {
-            packetStamps[id] = packetStamp;
-            packetRays[id] = 0;
-        }
+        PacketMark& mark = packetMarks[id];
+        if (mark.stamp != packetStamp) mark = PacketMark{packetStamp, 0};
         const uint16_t bit = uint16_t(1u << lane);
-        if (packetRays[id] & bit) return false;
-        packetRays[id] = uint16_t(packetRays[id] | bit);
+        if (mark.rays & bit) return false;
+        mark.rays = uint16_t(mark.rays | bit);
         return true;
     }
     // Starts a new ray for mailboxing; clears the stamps when the counter wraps. Called by the
