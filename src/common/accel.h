@@ -97,8 +97,14 @@ public:
     virtual void IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
         for (size_t i = 0; i < n; ++i) hits[i] = Intersect(rays[i], ctx);
     }
-    // Whether IntersectMany gains from coherent rays given together: the renderer then
-    // hands it its eye rays by tiles.
+    // Any-hit answers for n rays given together as coherent (a tile's shadow rays toward one
+    // light), into occluded[0..n). One by one here; SET walks them in packets.
+    virtual void OccludedCoherent(const Ray* rays, size_t n, TraceContext& ctx,
+                                  bool* occluded) const {
+        for (size_t i = 0; i < n; ++i) occluded[i] = Occluded(rays[i], ctx);
+    }
+    // Whether IntersectMany and OccludedCoherent gain from coherent rays given together: the
+    // renderer then hands them its eye rays and their shadow rays by tiles.
     virtual bool TracesPackets() const { return false; }
     // Any hit in ray.t (shadow rays).
     virtual bool Occluded(const Ray& ray, TraceContext& ctx) const = 0;

@@ -474,4 +474,8 @@ bool SetTracer::Occluded(const Ray& ray, TraceContext& ctx) const {
     return best.Valid();
 }
 
+// For the packets' rays that walk alone (set_tracer_packets.cpp).
+template void SetTracer::Trace<false>(const Ray&, TraceContext&, Hit&) const;
+template void SetTracer::Trace<true>(const Ray&, TraceContext&, Hit&) const;
+
 }  // namespace setmpi

@@ -24,8 +24,10 @@ public:
     std::string Name() const override { return "set"; }
     Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
     bool Occluded(const Ray& ray, TraceContext& ctx) const override;
-    // Rays by packets of 16 (packet_walk.h, set_tracer_packets.cpp) where TracesPackets.
+    // Rays by packets (packet_walk.h, set_tracer_packets.cpp) where TracesPackets.
     void IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const override;
+    void OccludedCoherent(const Ray* rays, size_t n, TraceContext& ctx,
+                          bool* occluded) const override;
     // With the brick walk, cubical extents (marks test one ray at a time) and --packets on.
     bool TracesPackets() const override;
     size_t Bytes() const override;
@@ -46,7 +48,9 @@ private:
     void Trace(const Ray& ray, TraceContext& ctx, Hit& best) const;
     // Both return true when kAnyHit and a hit was found; `test(id)` tests one object.
     // Up to kPacketRays rays: those the packet walk can take walk together, the others alone.
-    void IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const;
+    // kAnyHit: any hit of each ray (a lane leaves the walk at its first).
+    template <bool kAnyHit>
+    void TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const;
     template <bool kAnyHit, typename Test>
     bool WalkSlices(const Ray& ray, TraceContext& ctx, const Hit& best, float tStart,
                     float tEnd, Test& test) const;

@@ -32,7 +32,21 @@ void SetTracer::IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit*
         return;
     }
     for (size_t i = 0; i < n; i += kPacketRays) {
-        IntersectPacket(rays + i, std::min(n - i, size_t(kPacketRays)), ctx, hits + i);
+        TracePacket<false>(rays + i, std::min(n - i, size_t(kPacketRays)), ctx, hits + i);
+    }
+}
+
+void SetTracer::OccludedCoherent(const Ray* rays, size_t n, TraceContext& ctx,
+                                 bool* occluded) const {
+    if (!TracesPackets() || ctx.walkLog != nullptr) {
+        Accelerator::OccludedCoherent(rays, n, ctx, occluded);
+        return;
+    }
+    for (size_t i = 0; i < n; i += kPacketRays) {
+        const size_t m = std::min(n - i, size_t(kPacketRays));
+        Hit hits[kPacketRays];
+        TracePacket<true>(rays + i, m, ctx, hits);
+        for (size_t l = 0; l < m; ++l) occluded[i + l] = hits[l].Valid();
     }
 }
 
@@ -107,7 +121,8 @@ PacketStart BeginPacketRays(const Ray* rays, size_t n, const Aabb& box, float sc
 
 }  // namespace
 
-void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
+template <bool kAnyHit>
+void SetTracer::TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
     RayPacket p;
     const PacketStart start = BeginPacketRays(rays, n, set_.Box(), set_.Scale(), p);
     const Lanes oMag = LoadLanes(p.oMag);
@@ -129,8 +144,9 @@ void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hi
     for (size_t l = 0; l < n; ++l) {
         if ((packet >> l) & 1u) {
             hits[l] = Hit{};
-        } else {
-            hits[l] = SetTracer::Intersect(rays[l], ctx);  // counts the ray, in the box or not
+        } else {  // alone; counts the ray, in the box or not
+            hits[l] = Hit{};
+            Trace<kAnyHit>(rays[l], ctx, hits[l]);
         }
     }
     if (packet == 0) return;
@@ -153,6 +169,10 @@ void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hi
         if (!IntersectPrimitive(scene_, id, rays[l], t)) return;
         ++ctx.counters.testHits;
         if (Closer(t, int32_t(id), hits[l])) hits[l] = Hit{t, int32_t(id)};
+        if (kAnyHit) {
+            p.limit[l] = -kInf;  // its hit is found: the ray reads nothing more
+            return;
+        }
         const float bestT = hits[l].t;
         p.limit[l] = std::min(tEndSlack[l],
                               bestT + kPointRel * (p.oMag[l] + std::abs(bestT) + p.scale));
@@ -163,8 +183,12 @@ void SetTracer::IntersectPacket(const Ray* rays, size_t n, TraceContext& ctx, Hi
         const float ts = start.tStart[l];
         const Vec3 o(p.o[0][l], p.o[1][l], p.o[2][l]), d(p.d[0][l], p.d[1][l], p.d[2][l]);
         locator_->ForEachContaining(o + ts * d, kPointRel * (p.oMag[l] + std::abs(ts) + p.scale),
-                                    [&](uint32_t id) { test(l, id); });
+                                    [&](uint32_t id) {
+                                        if (!(kAnyHit && hits[l].Valid())) test(l, id);
+                                    });
+        if (kAnyHit && hits[l].Valid()) packet &= ~(1u << l);
     }
+    if (packet == 0) return;
     p.live = packet;
     WalkPacket(bricks_, p, a, [&](int l, uint32_t id, float) { test(l, id); },
                ctx.counters.steps, ctx.counters.rejectedByFace);

@@ -1,6 +1,6 @@
 // SET's packets (packet_walk.h): bundles of 16 coherent rays, as a 4 x 4 tile of eye rays
 // is, from origins outside the box, inside it, inside extents and on slice planes, must get
-// brute force's nearest hit for every ray; and the packets must really be walked (their
+// brute force's nearest hit for every ray, and its any-hit answer as shadow rays; and the packets must really be walked (their
 // shared box steps show in the counters), or these tests would only test the single walk.
 // ExpectTracerMatches (set_tracer_test.cpp) also gives every exactness test's rays to
 // IntersectMany, 16 at a time, which makes incoherent packets.
@@ -111,7 +111,9 @@ void ExpectBundlesExact(const Scene& scene, const SetTracer& set, size_t nBundle
     SCOPED_TRACE(what);
     Rng rng(seed);
     const Classical reference(scene);
-    TraceContext refCtx(scene.NumPrims()), oneCtx(scene.NumPrims()), manyCtx(scene.NumPrims());
+    TraceContext refCtx(scene.NumPrims()), oneCtx(scene.NumPrims()), manyCtx(scene.NumPrims()),
+        occCtx(scene.NumPrims());
+    size_t nOccBad = 0;
     std::vector<Ray> all;
     std::vector<Hit> expected, packed;
     for (size_t k = 0; k < nBundles; ++k) {
@@ -119,11 +121,20 @@ void ExpectBundlesExact(const Scene& scene, const SetTracer& set, size_t nBundle
         Hit hits[kSide * kSide];
         const uint64_t manyBefore = manyCtx.counters.steps;
         set.IntersectMany(b.rays.data(), b.rays.size(), manyCtx, hits);
+        // The same bundle as shadow rays: any hit, and at most one hit test a ray.
+        bool occluded[kSide * kSide];
+        const uint64_t hitsBefore = occCtx.counters.testHits;
+        set.OccludedCoherent(b.rays.data(), b.rays.size(), occCtx, occluded);
+        EXPECT_LE(occCtx.counters.testHits - hitsBefore, b.rays.size());
         uint64_t oneSteps = 0;
         for (size_t i = 0; i < b.rays.size(); ++i) {
             all.push_back(b.rays[i]);
             expected.push_back(reference.Intersect(b.rays[i], refCtx));
             packed.push_back(hits[i]);
+            if (occluded[i] != expected.back().Valid() && nOccBad++ < 3) {
+                ADD_FAILURE() << "OccludedCoherent " << occluded[i] << " for "
+                              << testutil::DescribeRay(b.rays[i]);
+            }
             const uint64_t before = oneCtx.counters.steps;
             set.Intersect(b.rays[i], oneCtx);
             oneSteps += oneCtx.counters.steps - before;
@@ -135,6 +146,7 @@ void ExpectBundlesExact(const Scene& scene, const SetTracer& set, size_t nBundle
     }
     EXPECT_EQ(testutil::CompareHits(all, expected, packed), "");
     EXPECT_EQ(manyCtx.counters.rays, all.size());
+    EXPECT_EQ(occCtx.counters.rays, all.size());
 }
 
 TEST(SetPackets, CoherentBundlesEqualBruteForce) {

@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -201,6 +203,19 @@ void ExpectTracerMatches(const SetTracer& set, const std::vector<Ray>& rays,
     set.IntersectMany(rays.data(), rays.size(), manyCtx, many.data());
     EXPECT_EQ(CompareHits(rays, expected, many), "") << "IntersectMany";
     EXPECT_EQ(manyCtx.counters.rays, rays.size());
+    TraceContext occManyCtx(nPrims);
+    std::unique_ptr<bool[]> occludedMany(new bool[rays.size()]);
+    set.OccludedCoherent(rays.data(), rays.size(), occManyCtx, occludedMany.get());
+    size_t nOccBad = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+        if (occludedMany[i] != bool(occludedRef[i]) && nOccBad++ < 3) {
+            ADD_FAILURE() << "OccludedCoherent " << occludedMany[i] << ", brute force "
+                          << int(occludedRef[i]) << " for " << DescribeRay(rays[i]);
+        }
+    }
+    EXPECT_EQ(occManyCtx.counters.rays, rays.size());
+    // Each any-hit query stops at its first hit, in a packet too.
+    EXPECT_LE(occManyCtx.counters.testHits, rays.size());
 }
 
 // The brute force's answers for `rays`, with interval-edge variants of the hits put first.
