@@ -248,11 +248,53 @@ void Renderer::TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContex
         accel_.IntersectMany(rays, n, ctx, hits);
         stats.eye += ctx.counters;
         ctx.counters = TraceCounters{};
+        // Shading: the eye hits' shadow rays first, light by light across the tile.
+        const bool shadowsFirst = options_.mode == Mode::kShade && !scene_.lights.empty() &&
+                                  scene_.lights.size() <= kLightBatch;
+        bool blocked[kTileSide * kTileSide][kLightBatch];
+        if (shadowsFirst) TraceTileShadows(rays, hits, n, blocked, ctx, stats);
         for (size_t q = 0; q < n; ++q) {
             RecordEye(rays[q], hits[q], ks[q], true, buffers, stats);
-            BelowEye(rays[q], hits[q], ks[q], buffers, ctx, stats);
+            if (shadowsFirst) {
+                buffers.color[ks[q]] = Shade(rays[q], hits[q], 1, 1.0f, ctx, stats, blocked[q]);
+            } else {
+                BelowEye(rays[q], hits[q], ks[q], buffers, ctx, stats);
+            }
         }
     }
+}
+
+void Renderer::TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
+                                bool (*blocked)[kLightBatch], TraceContext& ctx,
+                                RenderStats& stats) const {
+    constexpr size_t kTile = kTileSide * kTileSide;
+    const size_t nLights = scene_.lights.size();
+    Ray toward[kLightBatch][kTile];   // the tile's shadow rays toward each light
+    size_t from[kLightBatch][kTile];  // and their points' places in the tile
+    size_t count[kLightBatch] = {};
+    for (size_t q = 0; q < n; ++q) {
+        for (size_t li = 0; li < nLights; ++li) blocked[q][li] = false;
+        if (!hits[q].Valid()) continue;
+        const SurfaceAt s = Surface(rays[q], hits[q]);
+        LightRays lr;
+        LightRaysOf(s.p, s.ng, s.nLight, hits[q].primId, 0, nLights, lr, &stats);
+        for (size_t li = 0; li < nLights; ++li) {
+            if (lr.rayOf[li] < 0) continue;
+            toward[li][count[li]] = lr.shadows[lr.rayOf[li]];
+            from[li][count[li]++] = q;
+        }
+    }
+    for (size_t li = 0; li < nLights; ++li) {
+        if (count[li] == 0) continue;
+        bool occluded[kTile];
+        accel_.OccludedCoherent(toward[li], count[li], ctx, occluded);
+        for (size_t r = 0; r < count[li]; ++r) {
+            blocked[from[li][r]][li] = occluded[r];
+            stats.shadowBlocked += occluded[r] ? 1 : 0;
+        }
+    }
+    stats.shadow += ctx.counters;
+    ctx.counters = TraceCounters{};
 }
 
 bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,

@@ -55,6 +55,8 @@ class Renderer {
 public:
     // Where the accelerator walks packets, eye rays go to it by tiles of this side.
     static constexpr int kTileSide = 4;
+    // Shading casts the shadow rays of this many lights at a time.
+    static constexpr size_t kLightBatch = 8;
     Renderer(const Scene& scene, const Accelerator& accel, const Options& options,
              const FrameSpec& frame);
     // Traces the given grid rows into `buffers` with options.threads threads. Stops early
@@ -77,6 +79,12 @@ private:
     bool SamplesPixels() const;
     void TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
                    RenderStats& stats) const;
+    // The shadow rays of the eye hits of a tile of n points (at most kTileSide^2), as Shade
+    // would cast them, traced light by light across the tile (coherent rays, for the
+    // accelerator's packets) and counted: blocked[q][light].
+    void TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
+                          bool (*blocked)[kLightBatch], TraceContext& ctx,
+                          RenderStats& stats) const;
     // What follows a grid point's eye ray: its shading (mode shade) or its secondary rays.
     void BelowEye(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
                   TraceContext& ctx, RenderStats& stats) const;
@@ -84,14 +92,34 @@ private:
     // `hit`, at depth `depth` of the intensity tree (the eye ray is 1): ambient, Lambert and
     // Phong per light with shadow rays, then reflection and refraction rays below maxDepth.
     // `weight` is the branch's share of the pixel (1 for the eye ray), for --cutoff.
+    // lightsBlocked: the hit's shadow rays already traced (TraceBand), by light.
     Vec3 Shade(const Ray& ray, const Hit& hit, int depth, float weight, TraceContext& ctx,
-               RenderStats& stats) const;
+               RenderStats& stats, const bool* lightsBlocked = nullptr) const;
+    // What shading needs of the surface at a hit: point, normals, material.
+    struct SurfaceAt {
+        Vec3 p, ng, ns, nFacing, nLight;
+        bool front = false, transmitter = false;
+        const Material* m = nullptr;
+    };
+    SurfaceAt Surface(const Ray& ray, const Hit& hit) const;
+    // The shadow rays of hit point p toward lights [first, last) (at most kLightBatch), of
+    // those in front of the surface, counting in *stats those behind it. False: none.
+    struct LightRays {
+        Vec3 toward[kLightBatch];
+        float cosine[kLightBatch];
+        int rayOf[kLightBatch];  // the light's shadow ray, or -1: none
+        Ray shadows[kLightBatch];
+        size_t nRays = 0;
+    };
+    bool LightRaysOf(const Vec3& p, const Vec3& ng, const Vec3& nLight, int32_t primId,
+                     size_t first, size_t last, LightRays& out, RenderStats* stats) const;
     // Adds to `c` the Lambert and Phong terms of the lights seen from hit point p (shadow
     // rays cast, in light order), as Shade's first part.
     [[gnu::noinline]] void AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing,
                                           const Vec3& nLight, const Vec3& toViewer,
                                           const Material& m, int32_t primId, Vec3& c,
-                                          TraceContext& ctx, RenderStats& stats) const;
+                                          TraceContext& ctx, RenderStats& stats,
+                                          const bool* blockedKnown) const;
     // Traces a reflected or refracted ray and shades it at `depth`.
     Vec3 TraceSecondaryRay(const Ray& ray, int depth, float weight, TraceContext& ctx,
                            RenderStats& stats, bool refracted) const;

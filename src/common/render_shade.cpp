@@ -38,58 +38,67 @@ Vec3 Renderer::TraceSecondaryRay(const Ray& ray, int depth, float weight, TraceC
     return Shade(ray, hit, depth, weight, ctx, stats);
 }
 
+bool Renderer::LightRaysOf(const Vec3& p, const Vec3& ng, const Vec3& nLight, int32_t primId,
+                           size_t first, size_t last, LightRays& out, RenderStats* stats) const {
+    out.nRays = 0;
+    for (size_t li = first; li < last; ++li) {
+        const size_t j = li - first;
+        out.rayOf[j] = -1;
+        const Vec3 toLight = scene_.lights[li].position - p;
+        const float dist = glm::length(toLight);
+        if (!(dist > 0.0f)) continue;
+        const Vec3 l = toLight / dist;
+        const float nl = glm::dot(nLight, l);
+        if (nl <= 0.0f) {  // the light is behind the surface: no shadow ray
+            if (stats) ++stats->shadowsBehind;
+            continue;
+        }
+        // Leave on the light's side of the surface.
+        const Vec3 side = glm::dot(ng, l) > 0.0f ? ng : -ng;
+        const Vec3 start = LeavingPoint(scene_, p, side, primId);
+        if (!ShadowRay(start, li, out.shadows[out.nRays])) continue;
+        out.toward[j] = l;
+        out.cosine[j] = nl;
+        out.rayOf[j] = int(out.nRays++);
+    }
+    return out.nRays > 0;
+}
+
 // Its own function, not inlined, so that the shadow-ray arrays below live only while the
 // lights are shaded: a distributed PU copies a suspended tree's frames out and back in
 // (src/pu/fiber.cpp), and Shade's frame stays small through the reflection and refraction
 // recursion.
 void Renderer::AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing,
                               const Vec3& nLight, const Vec3& toViewer, const Material& m,
-                              int32_t primId, Vec3& c, TraceContext& ctx,
-                              RenderStats& stats) const {
+                              int32_t primId, Vec3& c, TraceContext& ctx, RenderStats& stats,
+                              const bool* blockedKnown) const {
     // The lights a few at a time: first the shadow rays of those in front of the surface,
     // asked together (Accelerator::OccludedMany: a distributed PU walks them in the same rounds
-    // of messages), then each seen light's term, in light order as one by one.
-    constexpr size_t kLightBatch = 8;
+    // of messages), then each seen light's term, in light order as one by one. With
+    // blockedKnown (TraceBand traced them already, and counted them) only the terms.
     const size_t nLights = scene_.lights.size();
     for (size_t first = 0; first < nLights; first += kLightBatch) {
         const size_t last = std::min(nLights, first + kLightBatch);
-        Vec3 toward[kLightBatch];
-        float cosine[kLightBatch];
-        int rayOf[kLightBatch];  // the light's shadow ray, or -1: none
-        Ray shadows[kLightBatch];
+        LightRays rays;
         bool blocked[kLightBatch];
-        size_t nRays = 0;
-        for (size_t li = first; li < last; ++li) {
-            const size_t j = li - first;
-            rayOf[j] = -1;
-            const Vec3 toLight = scene_.lights[li].position - p;
-            const float dist = glm::length(toLight);
-            if (!(dist > 0.0f)) continue;
-            const Vec3 l = toLight / dist;
-            const float nl = glm::dot(nLight, l);
-            if (nl <= 0.0f) {  // the light is behind the surface: no shadow ray
-                ++stats.shadowsBehind;
-                continue;
+        if (blockedKnown != nullptr) {
+            LightRaysOf(p, ng, nLight, primId, first, last, rays, nullptr);
+            for (size_t r = 0; r < kLightBatch; ++r) blocked[r] = false;
+            for (size_t li = first; li < last; ++li) {
+                const int r = rays.rayOf[li - first];
+                if (r >= 0) blocked[r] = blockedKnown[li];
             }
-            // Leave on the light's side of the surface.
-            const Vec3 side = glm::dot(ng, l) > 0.0f ? ng : -ng;
-            const Vec3 start = LeavingPoint(scene_, p, side, primId);
-            if (!ShadowRay(start, li, shadows[nRays])) continue;
-            toward[j] = l;
-            cosine[j] = nl;
-            rayOf[j] = int(nRays++);
-        }
-        if (nRays > 0) {
-            accel_.OccludedMany(shadows, nRays, ctx, blocked);
+        } else if (LightRaysOf(p, ng, nLight, primId, first, last, rays, &stats)) {
+            accel_.OccludedMany(rays.shadows, rays.nRays, ctx, blocked);
             stats.shadow += ctx.counters;
             ctx.counters = TraceCounters{};
-            for (size_t r = 0; r < nRays; ++r) stats.shadowBlocked += blocked[r] ? 1 : 0;
+            for (size_t r = 0; r < rays.nRays; ++r) stats.shadowBlocked += blocked[r] ? 1 : 0;
         }
         for (size_t li = first; li < last; ++li) {
             const size_t j = li - first;
-            if (rayOf[j] < 0 || blocked[rayOf[j]]) continue;
-            const Vec3 l = toward[j];
-            const float nl = cosine[j];
+            if (rays.rayOf[j] < 0 || blocked[rays.rayOf[j]]) continue;
+            const Vec3 l = rays.toward[j];
+            const float nl = rays.cosine[j];
             const Vec3 reflected = 2.0f * glm::dot(nFacing, l) * nFacing - l;
             const float spec = m.ks > 0.0f
                                    ? std::pow(std::max(glm::dot(reflected, toViewer), 0.0f), m.shine)
@@ -99,28 +108,41 @@ void Renderer::AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing
     }
 }
 
-Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
-                     TraceContext& ctx, RenderStats& stats) const {
-    if (!hit.Valid()) return scene_.background;
+Renderer::SurfaceAt Renderer::Surface(const Ray& ray, const Hit& hit) const {
+    SurfaceAt s;
     const uint32_t id = uint32_t(hit.primId);
     const PrimRef& ref = scene_.prims[id];
-    const Material& m = scene_.materials[ref.material];
-    const Vec3 p = ray.origin + hit.t * ray.dir;
-    const Vec3 ng = GeometricNormal(scene_, id, p);  // outward, or the front face's
-    const bool front = glm::dot(ng, ray.dir) < 0.0f;
-    const Vec3 ns = ShadingNormal(scene_, id, p, ng);
-    const bool transmitter = m.transmittance > 0.0f;
+    s.m = &scene_.materials[ref.material];
+    s.p = ray.origin + hit.t * ray.dir;
+    s.ng = GeometricNormal(scene_, id, s.p);  // outward, or the front face's
+    s.front = glm::dot(s.ng, ray.dir) < 0.0f;
+    s.ns = ShadingNormal(scene_, id, s.p, s.ng);
+    s.transmitter = s.m->transmittance > 0.0f;
     // Shading faces the arriving ray (a back-face hit of a two-sided surface flips it). The
     // test of whether a light can be seen (no shadow ray when N.L <= 0) takes that normal too,
     // or with --shadow-normal outward a transmitter's outward normal also for hits from
     // inside. The facing normal reproduces the published SPD shadow-ray counts (mount 414,535
     // against 412,922; outward gives 363,338); see docs/spd.md.
-    const Vec3 nFacing = front ? ns : -ns;
-    const Vec3 nLight = (transmitter && options_.shadowNormal == ShadowNormal::kOutward) ? ns
-                                                                                        : nFacing;
+    s.nFacing = s.front ? s.ns : -s.ns;
+    s.nLight = (s.transmitter && options_.shadowNormal == ShadowNormal::kOutward) ? s.ns
+                                                                                  : s.nFacing;
+    return s;
+}
+
+Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
+                     TraceContext& ctx, RenderStats& stats, const bool* lightsBlocked) const {
+    if (!hit.Valid()) return scene_.background;
+    const SurfaceAt s = Surface(ray, hit);
+    const Material& m = *s.m;
+    const Vec3& p = s.p;
+    const Vec3& ng = s.ng;
+    const bool front = s.front;
+    const bool transmitter = s.transmitter;
+    const Vec3& nFacing = s.nFacing;
     const Vec3 toViewer = -ray.dir;
     Vec3 c = 0.1f * m.color;  // ambient
-    AddDirectLight(p, ng, nFacing, nLight, toViewer, m, hit.primId, c, ctx, stats);
+    AddDirectLight(p, ng, nFacing, s.nLight, toViewer, m, hit.primId, c, ctx, stats,
+                   lightsBlocked);
     if (depth >= options_.maxDepth) return c;
     // A branch whose weight in the pixel falls below --cutoff is not spawned (adaptive tree
     // depth; never with --spd).
