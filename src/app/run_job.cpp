@@ -184,8 +184,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
             for (int j = y0; j <= y1; ++j) {
                 for (int i = x0; i <= x1; ++i) {
                     if (i == px && j == py) mine = tile.size();
-                    tile.push_back(frame.corners ? camera.CornerRay(i, j, frame.width, frame.height)
-                                                 : camera.PixelRay(i, j, frame.width, frame.height));
+                    tile.push_back(frame.corners
+                                       ? camera.CornerRay(i, j, frame.width, frame.height)
+                                       : camera.PixelRay(i, j, frame.width, frame.height));
                 }
             }
             std::vector<Hit> hits(tile.size());

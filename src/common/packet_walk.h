@@ -194,11 +194,11 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
                 // not at the grid's edge, where the edge boxes hold what lies beyond.
                 const float tolMax = MaxOf(tol, here);
                 const float bu0 = cu == 0 ? -kInf : cg.lo[u] + float(cu) * cg.size[u] - tolMax;
-                const float bu1 = cu + 1 == cg.n[u] ? kInf
-                                                    : cg.lo[u] + float(cu + 1) * cg.size[u] + tolMax;
+                const float bu1 =
+                    cu + 1 == cg.n[u] ? kInf : cg.lo[u] + float(cu + 1) * cg.size[u] + tolMax;
                 const float bv0 = cv == 0 ? -kInf : cg.lo[v] + float(cv) * cg.size[v] - tolMax;
-                const float bv1 = cv + 1 == cg.n[v] ? kInf
-                                                    : cg.lo[v] + float(cv + 1) * cg.size[v] + tolMax;
+                const float bv1 =
+                    cv + 1 == cg.n[v] ? kInf : cg.lo[v] + float(cv + 1) * cg.size[v] + tolMax;
                 const int32_t nFine = int32_t(g.n[a]);
                 for (int32_t j = up ? 0 : nFine - 1; j >= 0 && j < nFine; j += step) {
                     Lanes fLo = lo, fHi = hi;

@@ -86,15 +86,15 @@ double HashUniform(uint64_t k, uint64_t stream) {
 
 }  // namespace
 
-void Renderer::TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
-                              TraceContext& ctx, RenderStats& stats) const {
+bool Renderer::TraceRandomRay(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
+                              TraceContext& ctx, RenderStats& stats, Vec3& start) const {
     buffers.ids[k] = -1;
     buffers.t[k] = kInf;
-    if (!hit.Valid()) return;
+    if (!hit.Valid()) return false;
     const Vec3 p = ray.origin + hit.t * ray.dir;
     Vec3 n = GeometricNormal(scene_, uint32_t(hit.primId), p);
     if (glm::dot(n, ray.dir) > 0.0f) n = -n;
-    const Vec3 start = LeavingPoint(scene_, p, n, hit.primId);
+    start = LeavingPoint(scene_, p, n, hit.primId);
     // Uniform on the sphere, folded into the normal's hemisphere.
     const double z = 2.0 * HashUniform(k, 1) - 1.0, phi = 2.0 * M_PI * HashUniform(k, 2);
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -109,10 +109,21 @@ void Renderer::TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuf
         buffers.ids[k] = h.primId;
         buffers.t[k] = h.t;
     }
+    return true;
+}
+
+Vec3 Renderer::SeenShare(size_t seen) const {
+    const float share = scene_.lights.empty() ? 0.0f : float(seen) / float(scene_.lights.size());
+    return Vec3(share);
+}
+
+void Renderer::TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
+                              TraceContext& ctx, RenderStats& stats) const {
+    Vec3 start;
+    if (!TraceRandomRay(ray, hit, k, buffers, ctx, stats, start)) return;
     size_t seen = 0;
     for (size_t li = 0; li < scene_.lights.size(); ++li) seen += LightSeen(start, li, ctx, stats);
-    const float share = scene_.lights.empty() ? 0.0f : float(seen) / float(scene_.lights.size());
-    buffers.color[k] = Vec3(share);
+    buffers.color[k] = SeenShare(seen);
 }
 
 Hit Renderer::TraceEye(const Ray& ray, size_t k, bool record, FrameBuffers& buffers,
@@ -257,11 +268,37 @@ void Renderer::TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContex
             RecordEye(rays[q], hits[q], ks[q], true, buffers, stats);
             if (shadowsFirst) {
                 buffers.color[ks[q]] = Shade(rays[q], hits[q], 1, 1.0f, ctx, stats, blocked[q]);
-            } else {
+            } else if (options_.mode != Mode::kSecondary) {
                 BelowEye(rays[q], hits[q], ks[q], buffers, ctx, stats);
             }
         }
+        if (options_.mode == Mode::kSecondary) {
+            TraceTileSecondary(rays, hits, ks, n, buffers, ctx, stats);
+        }
     }
+}
+
+template <typename RayOf, typename Answer>
+void Renderer::TraceShadowsByLight(size_t n, RayOf&& rayOf, Answer&& answer, TraceContext& ctx,
+                                   RenderStats& stats) const {
+    constexpr size_t kTile = kTileSide * kTileSide;
+    for (size_t li = 0; li < scene_.lights.size(); ++li) {
+        Ray toward[kTile];
+        size_t from[kTile];  // the rays' points in the tile
+        size_t count = 0;
+        for (size_t q = 0; q < n; ++q) {
+            if (rayOf(q, li, toward[count])) from[count++] = q;
+        }
+        if (count == 0) continue;
+        bool occluded[kTile];
+        accel_.OccludedCoherent(toward, count, ctx, occluded);
+        for (size_t r = 0; r < count; ++r) {
+            stats.shadowBlocked += occluded[r] ? 1 : 0;
+            answer(from[r], li, occluded[r]);
+        }
+    }
+    stats.shadow += ctx.counters;
+    ctx.counters = TraceCounters{};
 }
 
 void Renderer::TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
@@ -269,32 +306,41 @@ void Renderer::TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
                                 RenderStats& stats) const {
     constexpr size_t kTile = kTileSide * kTileSide;
     const size_t nLights = scene_.lights.size();
-    Ray toward[kLightBatch][kTile];   // the tile's shadow rays toward each light
-    size_t from[kLightBatch][kTile];  // and their points' places in the tile
-    size_t count[kLightBatch] = {};
+    LightRays lights[kTile];
     for (size_t q = 0; q < n; ++q) {
         for (size_t li = 0; li < nLights; ++li) blocked[q][li] = false;
+        lights[q].nRays = 0;
+        for (size_t li = 0; li < nLights; ++li) lights[q].rayOf[li] = -1;
         if (!hits[q].Valid()) continue;
         const SurfaceAt s = Surface(rays[q], hits[q]);
-        LightRays lr;
-        LightRaysOf(s.p, s.ng, s.nLight, hits[q].primId, 0, nLights, lr, &stats);
-        for (size_t li = 0; li < nLights; ++li) {
-            if (lr.rayOf[li] < 0) continue;
-            toward[li][count[li]] = lr.shadows[lr.rayOf[li]];
-            from[li][count[li]++] = q;
-        }
+        LightRaysOf(s.p, s.ng, s.nLight, hits[q].primId, 0, nLights, lights[q], &stats);
     }
-    for (size_t li = 0; li < nLights; ++li) {
-        if (count[li] == 0) continue;
-        bool occluded[kTile];
-        accel_.OccludedCoherent(toward[li], count[li], ctx, occluded);
-        for (size_t r = 0; r < count[li]; ++r) {
-            blocked[from[li][r]][li] = occluded[r];
-            stats.shadowBlocked += occluded[r] ? 1 : 0;
-        }
+    TraceShadowsByLight(
+        n,
+        [&](size_t q, size_t li, Ray& ray) {
+            if (lights[q].rayOf[li] < 0) return false;
+            ray = lights[q].shadows[lights[q].rayOf[li]];
+            return true;
+        },
+        [&](size_t q, size_t li, bool occluded) { blocked[q][li] = occluded; }, ctx, stats);
+}
+
+void Renderer::TraceTileSecondary(const Ray* rays, const Hit* hits, const size_t* ks, size_t n,
+                                  FrameBuffers& buffers, TraceContext& ctx,
+                                  RenderStats& stats) const {
+    constexpr size_t kTile = kTileSide * kTileSide;
+    Vec3 start[kTile];
+    bool leaves[kTile];
+    size_t seen[kTile] = {};
+    for (size_t q = 0; q < n; ++q) {
+        leaves[q] = TraceRandomRay(rays[q], hits[q], ks[q], buffers, ctx, stats, start[q]);
     }
-    stats.shadow += ctx.counters;
-    ctx.counters = TraceCounters{};
+    TraceShadowsByLight(
+        n, [&](size_t q, size_t li, Ray& ray) { return leaves[q] && ShadowRay(start[q], li, ray); },
+        [&](size_t q, size_t, bool occluded) { seen[q] += occluded ? 0 : 1; }, ctx, stats);
+    for (size_t q = 0; q < n; ++q) {
+        if (leaves[q]) buffers.color[ks[q]] = SeenShare(seen[q]);
+    }
 }
 
 bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,

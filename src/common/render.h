@@ -85,6 +85,16 @@ private:
     void TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
                           bool (*blocked)[kLightBatch], TraceContext& ctx,
                           RenderStats& stats) const;
+    // Mode kSecondary for a tile's n points (grid points ks), their shadow rays traced light
+    // by light across the tile.
+    void TraceTileSecondary(const Ray* rays, const Hit* hits, const size_t* ks, size_t n,
+                            FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
+    // The tile's shadow rays light by light (coherent rays, for the accelerator's packets),
+    // counted: rayOf(q, light, ray) gives point q's ray (false: none), answer(q, light,
+    // blocked) takes its answer.
+    template <typename RayOf, typename Answer>
+    void TraceShadowsByLight(size_t n, RayOf&& rayOf, Answer&& answer, TraceContext& ctx,
+                             RenderStats& stats) const;
     // What follows a grid point's eye ray: its shading (mode shade) or its secondary rays.
     void BelowEye(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
                   TraceContext& ctx, RenderStats& stats) const;
@@ -141,6 +151,12 @@ private:
     // the eye ray's hit; the colour is the share of lights seen.
     void TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
                         TraceContext& ctx, RenderStats& stats) const;
+    // Its random ray, from `start` (the eye hit's leaving point); false for an eye ray
+    // that missed (no secondary rays).
+    bool TraceRandomRay(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
+                        TraceContext& ctx, RenderStats& stats, Vec3& start) const;
+    // Its colour: the share of lights seen.
+    Vec3 SeenShare(size_t seen) const;
 
     Ray GridRay(int i, int j) const;
 

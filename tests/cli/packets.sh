@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# SET's packets (--packets, on by default where the build has AVX) change how eye rays walk, never what they hit: in
-# every mode, with the SPD corner grid, an image width that is not a multiple of the 4 x 4
+# SET's packets (--packets, on by default where the build has AVX) change how eye rays and
+# their shadow rays walk, never what they hit: in every mode, with the SPD corner grid, an image width that is not a multiple of the 4 x 4
 # tiles and two threads, the pixels, hit maps and ray counts equal those of every eye ray
 # walking alone; and the packets are really walked (fewer eye-ray steps).
 source "$(dirname "$0")/lib.bash"

@@ -1,7 +1,8 @@
 // SET's packets (packet_walk.h): bundles of 16 coherent rays, as a 4 x 4 tile of eye rays
 // is, from origins outside the box, inside it, inside extents and on slice planes, must get
-// brute force's nearest hit for every ray, and its any-hit answer as shadow rays; and the packets must really be walked (their
-// shared box steps show in the counters), or these tests would only test the single walk.
+// brute force's nearest hit for every ray, and its any-hit answer as shadow rays; and the
+// packets must really be walked (their shared box steps show in the counters), or these
+// tests would only test the single walk.
 // ExpectTracerMatches (set_tracer_test.cpp) also gives every exactness test's rays to
 // IntersectMany, 16 at a time, which makes incoherent packets.
 #include <gtest/gtest.h>
