@@ -174,9 +174,9 @@ const std::vector<OptionSpec>& Specs() {
              }
          }},
         {"--packets", "on|off", kPacketsByDefault ? "on" : "off (a build without AVX)",
-         "SET brick walk: eye rays walk the boxes in packets (4 x 4 pixels; 16, 8 or 4 rays as "
-         "the build's vectors hold), each box read once for all (the hits are the same; steps "
-         "count a packet's box once)",
+         "SET brick walk: eye rays and their shadow rays walk the boxes in packets (4 x 4 "
+         "pixels; 16, 8 or 4 rays as the build's vectors hold), each box read once for all "
+         "(the hits are the same; steps count a packet's box once)",
          [](Options& o, auto& n, auto& v) {
              if (v == "on") o.packets = true;
              else if (v == "off") o.packets = false;

@@ -84,7 +84,7 @@ struct Options {
     BrickGrid brickGrid = BrickGrid::kAuto;
     uint8_t marking = 0;  // SET markings beyond cubical extents (set_marks.h)
     bool blankBypass = true;  // SET 5.5.3
-    bool packets = kPacketsByDefault;  // SET brick walk: eye rays by 4 x 4 packets
+    bool packets = kPacketsByDefault;  // SET brick walk: eye and shadow rays by 4 x 4 tiles
     bool columnSkip = true;   // SET column index
     std::optional<std::pair<int, int>> tracePixel;  // print this pixel's walk and stop
     uint64_t seed = 1;
