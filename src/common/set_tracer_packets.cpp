@@ -142,12 +142,9 @@ void SetTracer::TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* h
     LaneMask packet = usable & Bits(da * sum[a] > 0.0f) & Bits(LaneAbs(LoadLanes(p.inv[a])) < kInf);
     if (__builtin_popcount(packet) < kMinPacketRays) packet = 0;
     for (size_t l = 0; l < n; ++l) {
-        if ((packet >> l) & 1u) {
-            hits[l] = Hit{};
-        } else {  // alone; counts the ray, in the box or not
-            hits[l] = Hit{};
-            Trace<kAnyHit>(rays[l], ctx, hits[l]);
-        }
+        hits[l] = Hit{};
+        // The others alone; Trace counts the ray, in the box or not.
+        if (!((packet >> l) & 1u)) Trace<kAnyHit>(rays[l], ctx, hits[l]);
     }
     if (packet == 0) return;
 
