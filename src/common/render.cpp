@@ -150,11 +150,6 @@ void Renderer::RecordEye(const Ray& ray, const Hit& hit, size_t k, bool record,
     }
 }
 
-void Renderer::BelowEye(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
-                        TraceContext& ctx, RenderStats& stats) const {
-    if (options_.mode == Mode::kShade) buffers.color[k] = Shade(ray, hit, 1, 1.0f, ctx, stats);
-    if (options_.mode == Mode::kSecondary) TraceSecondary(ray, hit, k, buffers, ctx, stats);
-}
 
 namespace {
 
@@ -215,7 +210,8 @@ void Renderer::TracePoint(int i, int row, FrameBuffers& buffers, TraceContext& c
     } else {
         const Ray ray = GridRay(i, row);
         const Hit hit = TraceEye(ray, k, true, buffers, ctx, stats);
-        BelowEye(ray, hit, k, buffers, ctx, stats);
+        if (options_.mode == Mode::kShade) buffers.color[k] = Shade(ray, hit, 1, 1.0f, ctx, stats);
+        if (options_.mode == Mode::kSecondary) TraceSecondary(ray, hit, k, buffers, ctx, stats);
     }
     if (!options_.aovCost) return;
     const TraceCounters after = stats.Total();
@@ -259,22 +255,22 @@ void Renderer::TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContex
         accel_.IntersectMany(rays, n, ctx, hits);
         stats.eye += ctx.counters;
         ctx.counters = TraceCounters{};
-        // Shading: the eye hits' shadow rays first, light by light across the tile.
-        const bool shadowsFirst = options_.mode == Mode::kShade && !scene_.lights.empty() &&
-                                  scene_.lights.size() <= kLightBatch;
-        bool blocked[kTileSide * kTileSide][kLightBatch];
-        if (shadowsFirst) TraceTileShadows(rays, hits, n, blocked, ctx, stats);
-        for (size_t q = 0; q < n; ++q) {
-            RecordEye(rays[q], hits[q], ks[q], true, buffers, stats);
-            if (shadowsFirst) {
-                buffers.color[ks[q]] = Shade(rays[q], hits[q], 1, 1.0f, ctx, stats, blocked[q]);
-            } else if (options_.mode != Mode::kSecondary) {
-                BelowEye(rays[q], hits[q], ks[q], buffers, ctx, stats);
-            }
-        }
+        for (size_t q = 0; q < n; ++q) RecordEye(rays[q], hits[q], ks[q], true, buffers, stats);
+        if (options_.mode == Mode::kShade) ShadeTile(rays, hits, ks, n, buffers, ctx, stats);
         if (options_.mode == Mode::kSecondary) {
             TraceTileSecondary(rays, hits, ks, n, buffers, ctx, stats);
         }
+    }
+}
+
+void Renderer::ShadeTile(const Ray* rays, const Hit* hits, const size_t* ks, size_t n,
+                         FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const {
+    const bool shadowsFirst = !scene_.lights.empty() && scene_.lights.size() <= kLightBatch;
+    LitPoint lit[kTileSide * kTileSide];
+    if (shadowsFirst) TraceTileShadows(rays, hits, n, lit, ctx, stats);
+    for (size_t q = 0; q < n; ++q) {
+        const LitPoint* known = shadowsFirst && hits[q].Valid() ? &lit[q] : nullptr;
+        buffers.color[ks[q]] = Shade(rays[q], hits[q], 1, 1.0f, ctx, stats, known);
     }
 }
 
@@ -301,28 +297,27 @@ void Renderer::TraceShadowsByLight(size_t n, RayOf&& rayOf, Answer&& answer, Tra
     ctx.counters = TraceCounters{};
 }
 
-void Renderer::TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
-                                bool (*blocked)[kLightBatch], TraceContext& ctx,
-                                RenderStats& stats) const {
-    constexpr size_t kTile = kTileSide * kTileSide;
+void Renderer::TraceTileShadows(const Ray* rays, const Hit* hits, size_t n, LitPoint* lit,
+                                TraceContext& ctx, RenderStats& stats) const {
     const size_t nLights = scene_.lights.size();
-    LightRays lights[kTile];
     for (size_t q = 0; q < n; ++q) {
-        for (size_t li = 0; li < nLights; ++li) blocked[q][li] = false;
-        lights[q].nRays = 0;
-        for (size_t li = 0; li < nLights; ++li) lights[q].rayOf[li] = -1;
         if (!hits[q].Valid()) continue;
-        const SurfaceAt s = Surface(rays[q], hits[q]);
-        LightRaysOf(s.p, s.ng, s.nLight, hits[q].primId, 0, nLights, lights[q], &stats);
+        LitPoint& point = lit[q];
+        point.surface = Surface(rays[q], hits[q]);
+        LightRaysOf(point.surface.p, point.surface.ng, point.surface.nLight, hits[q].primId, 0,
+                    nLights, point.rays, &stats);
     }
     TraceShadowsByLight(
         n,
         [&](size_t q, size_t li, Ray& ray) {
-            if (lights[q].rayOf[li] < 0) return false;
-            ray = lights[q].shadows[lights[q].rayOf[li]];
+            if (!hits[q].Valid() || lit[q].rays.rayOf[li] < 0) return false;
+            ray = lit[q].rays.shadows[lit[q].rays.rayOf[li]];
             return true;
         },
-        [&](size_t q, size_t li, bool occluded) { blocked[q][li] = occluded; }, ctx, stats);
+        [&](size_t q, size_t li, bool occluded) {
+            lit[q].blocked[lit[q].rays.rayOf[li]] = occluded;
+        },
+        ctx, stats);
 }
 
 void Renderer::TraceTileSecondary(const Ray* rays, const Hit* hits, const size_t* ks, size_t n,

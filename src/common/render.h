@@ -71,20 +71,46 @@ public:
     const FrameSpec& Frame() const { return frame_; }
 
 private:
+    // What shading needs of the surface at a hit: point, normals, material.
+    struct SurfaceAt {
+        Vec3 p, ng, ns, nFacing, nLight;
+        bool front = false, transmitter = false;
+        const Material* m = nullptr;
+    };
+    // A hit point's shadow rays, by light of a batch.
+    struct LightRays {
+        Vec3 toward[kLightBatch];
+        float cosine[kLightBatch];
+        int rayOf[kLightBatch];  // the light's shadow ray, or -1: none
+        Ray shadows[kLightBatch];
+        size_t nRays = 0;
+    };
+    // A hit point whose direct light was worked out ahead, with its shadow rays' answers
+    // (blocked, by ray).
+    struct LitPoint {
+        SurfaceAt surface;
+        LightRays rays;
+        bool blocked[kLightBatch];
+    };
     void TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
-    // Eye rays by kTileSide x kTileSide tiles (the accelerator's packets): nRows grid rows
-    // from row0, each point then shaded (or its secondary rays traced) as TracePoint does.
+    // Whether RenderRows traces by tiles (TraceBand): the accelerator walks packets, and
+    // each grid point has one eye ray and no cost of its own (--aov cost).
     bool TilesEyeRays() const;
     // Mode shade with --spp or --adaptive: several eye rays a pixel (SamplePixel).
     bool SamplesPixels() const;
+    // Eye rays by kTileSide x kTileSide tiles (the accelerator's packets): nRows grid rows
+    // from row0, each point then shaded (or its secondary rays traced) as TracePoint does.
     void TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
                    RenderStats& stats) const;
-    // The shadow rays of the eye hits of a tile of n points (at most kTileSide^2), as Shade
-    // would cast them, traced light by light across the tile (coherent rays, for the
-    // accelerator's packets) and counted: blocked[q][light].
-    void TraceTileShadows(const Ray* rays, const Hit* hits, size_t n,
-                          bool (*blocked)[kLightBatch], TraceContext& ctx,
-                          RenderStats& stats) const;
+    // Mode shade for a tile's n points (grid points ks): where the scene has at most
+    // kLightBatch lights, the eye hits' shadow rays first (TraceTileShadows), then each
+    // point shaded with them.
+    void ShadeTile(const Ray* rays, const Hit* hits, const size_t* ks, size_t n,
+                   FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
+    // The eye hits' surfaces and shadow rays, as Shade would cast them, traced light by light
+    // across the tile and counted, into lit[q] for the points that hit.
+    void TraceTileShadows(const Ray* rays, const Hit* hits, size_t n, LitPoint* lit,
+                          TraceContext& ctx, RenderStats& stats) const;
     // Mode kSecondary for a tile's n points (grid points ks), their shadow rays traced light
     // by light across the tile.
     void TraceTileSecondary(const Ray* rays, const Hit* hits, const size_t* ks, size_t n,
@@ -95,41 +121,23 @@ private:
     template <typename RayOf, typename Answer>
     void TraceShadowsByLight(size_t n, RayOf&& rayOf, Answer&& answer, TraceContext& ctx,
                              RenderStats& stats) const;
-    // What follows a grid point's eye ray: its shading (mode shade) or its secondary rays.
-    void BelowEye(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
-                  TraceContext& ctx, RenderStats& stats) const;
     // Whitted (1980) with the SPD conventions: the colour of `ray`, whose nearest hit is
     // `hit`, at depth `depth` of the intensity tree (the eye ray is 1): ambient, Lambert and
     // Phong per light with shadow rays, then reflection and refraction rays below maxDepth.
     // `weight` is the branch's share of the pixel (1 for the eye ray), for --cutoff.
-    // lightsBlocked: the hit's shadow rays already traced (TraceBand), by light.
+    // lit: the hit's surface and shadow rays already worked out (TraceTileShadows).
     Vec3 Shade(const Ray& ray, const Hit& hit, int depth, float weight, TraceContext& ctx,
-               RenderStats& stats, const bool* lightsBlocked = nullptr) const;
-    // What shading needs of the surface at a hit: point, normals, material.
-    struct SurfaceAt {
-        Vec3 p, ng, ns, nFacing, nLight;
-        bool front = false, transmitter = false;
-        const Material* m = nullptr;
-    };
+               RenderStats& stats, const LitPoint* lit = nullptr) const;
     SurfaceAt Surface(const Ray& ray, const Hit& hit) const;
     // The shadow rays of hit point p toward lights [first, last) (at most kLightBatch), of
     // those in front of the surface, counting in *stats those behind it. False: none.
-    struct LightRays {
-        Vec3 toward[kLightBatch];
-        float cosine[kLightBatch];
-        int rayOf[kLightBatch];  // the light's shadow ray, or -1: none
-        Ray shadows[kLightBatch];
-        size_t nRays = 0;
-    };
     bool LightRaysOf(const Vec3& p, const Vec3& ng, const Vec3& nLight, int32_t primId,
                      size_t first, size_t last, LightRays& out, RenderStats* stats) const;
-    // Adds to `c` the Lambert and Phong terms of the lights seen from hit point p (shadow
-    // rays cast, in light order), as Shade's first part.
-    [[gnu::noinline]] void AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing,
-                                          const Vec3& nLight, const Vec3& toViewer,
-                                          const Material& m, int32_t primId, Vec3& c,
-                                          TraceContext& ctx, RenderStats& stats,
-                                          const bool* blockedKnown) const;
+    // Adds to `c` the Lambert and Phong terms of the lights seen from the surface point
+    // (shadow rays cast, in light order, unless `lit` has them), as Shade's first part.
+    [[gnu::noinline]] void AddDirectLight(const SurfaceAt& s, const Vec3& toViewer,
+                                          int32_t primId, Vec3& c, TraceContext& ctx,
+                                          RenderStats& stats, const LitPoint* lit) const;
     // Traces a reflected or refracted ray and shades it at `depth`.
     Vec3 TraceSecondaryRay(const Ray& ray, int depth, float weight, TraceContext& ctx,
                            RenderStats& stats, bool refracted) const;

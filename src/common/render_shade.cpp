@@ -68,38 +68,32 @@ bool Renderer::LightRaysOf(const Vec3& p, const Vec3& ng, const Vec3& nLight, in
 // lights are shaded: a distributed PU copies a suspended tree's frames out and back in
 // (src/pu/fiber.cpp), and Shade's frame stays small through the reflection and refraction
 // recursion.
-void Renderer::AddDirectLight(const Vec3& p, const Vec3& ng, const Vec3& nFacing,
-                              const Vec3& nLight, const Vec3& toViewer, const Material& m,
-                              int32_t primId, Vec3& c, TraceContext& ctx, RenderStats& stats,
-                              const bool* blockedKnown) const {
+void Renderer::AddDirectLight(const SurfaceAt& s, const Vec3& toViewer, int32_t primId, Vec3& c,
+                              TraceContext& ctx, RenderStats& stats, const LitPoint* lit) const {
     // The lights a few at a time: first the shadow rays of those in front of the surface,
     // asked together (Accelerator::OccludedMany: a distributed PU walks them in the same rounds
-    // of messages), then each seen light's term, in light order as one by one. With
-    // blockedKnown (TraceBand traced them already, and counted them) only the terms.
+    // of messages), then each seen light's term, in light order as one by one. With `lit`
+    // (TraceTileShadows traced and counted them: at most kLightBatch lights) only the terms.
+    const Material& m = *s.m;
     const size_t nLights = scene_.lights.size();
     for (size_t first = 0; first < nLights; first += kLightBatch) {
         const size_t last = std::min(nLights, first + kLightBatch);
-        LightRays rays;
-        bool blocked[kLightBatch];
-        if (blockedKnown != nullptr) {
-            LightRaysOf(p, ng, nLight, primId, first, last, rays, nullptr);
-            for (size_t r = 0; r < kLightBatch; ++r) blocked[r] = false;
-            for (size_t li = first; li < last; ++li) {
-                const int r = rays.rayOf[li - first];
-                if (r >= 0) blocked[r] = blockedKnown[li];
-            }
-        } else if (LightRaysOf(p, ng, nLight, primId, first, last, rays, &stats)) {
-            accel_.OccludedMany(rays.shadows, rays.nRays, ctx, blocked);
+        LightRays own;
+        bool ownBlocked[kLightBatch];
+        const LightRays& rays = lit != nullptr ? lit->rays : own;
+        const bool* blocked = lit != nullptr ? lit->blocked : ownBlocked;
+        if (lit == nullptr && LightRaysOf(s.p, s.ng, s.nLight, primId, first, last, own, &stats)) {
+            accel_.OccludedMany(own.shadows, own.nRays, ctx, ownBlocked);
             stats.shadow += ctx.counters;
             ctx.counters = TraceCounters{};
-            for (size_t r = 0; r < rays.nRays; ++r) stats.shadowBlocked += blocked[r] ? 1 : 0;
+            for (size_t r = 0; r < own.nRays; ++r) stats.shadowBlocked += ownBlocked[r] ? 1 : 0;
         }
         for (size_t li = first; li < last; ++li) {
             const size_t j = li - first;
             if (rays.rayOf[j] < 0 || blocked[rays.rayOf[j]]) continue;
             const Vec3 l = rays.toward[j];
             const float nl = rays.cosine[j];
-            const Vec3 reflected = 2.0f * glm::dot(nFacing, l) * nFacing - l;
+            const Vec3 reflected = 2.0f * glm::dot(s.nFacing, l) * s.nFacing - l;
             const float spec = m.ks > 0.0f
                                    ? std::pow(std::max(glm::dot(reflected, toViewer), 0.0f), m.shine)
                                    : 0.0f;
@@ -130,9 +124,9 @@ Renderer::SurfaceAt Renderer::Surface(const Ray& ray, const Hit& hit) const {
 }
 
 Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
-                     TraceContext& ctx, RenderStats& stats, const bool* lightsBlocked) const {
+                     TraceContext& ctx, RenderStats& stats, const LitPoint* lit) const {
     if (!hit.Valid()) return scene_.background;
-    const SurfaceAt s = Surface(ray, hit);
+    const SurfaceAt s = lit != nullptr ? lit->surface : Surface(ray, hit);
     const Material& m = *s.m;
     const Vec3& p = s.p;
     const Vec3& ng = s.ng;
@@ -141,8 +135,7 @@ Vec3 Renderer::Shade(const Ray& ray, const Hit& hit, int depth, float weight,
     const Vec3& nFacing = s.nFacing;
     const Vec3 toViewer = -ray.dir;
     Vec3 c = 0.1f * m.color;  // ambient
-    AddDirectLight(p, ng, nFacing, s.nLight, toViewer, m, hit.primId, c, ctx, stats,
-                   lightsBlocked);
+    AddDirectLight(s, toViewer, hit.primId, c, ctx, stats, lit);
     if (depth >= options_.maxDepth) return c;
     // A branch whose weight in the pixel falls below --cutoff is not spawned (adaptive tree
     // depth; never with --spd).
