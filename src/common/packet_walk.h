@@ -35,6 +35,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "brick_walk.h"
@@ -53,6 +54,11 @@ struct alignas(64) RayPacket {
     float tol[kPacketRays];    // the point tolerance at the largest t the walk reads
     float scale = 1;
     LaneMask live = 0;         // the rays that walk
+    // SetRayFrame::Tolerance: of every ray at its t, and of ray l at t.
+    Lanes Tolerance(const Lanes& t) const {
+        return kPointRel * ((LoadLanes(oMag) + LaneAbs(t)) + scale);
+    }
+    float Tolerance(int l, float t) const { return kPointRel * (oMag[l] + std::abs(t) + scale); }
 };
 
 // Walks `p`'s live rays, all moving the same way along axis `a` (d[a] != 0, 1 / d[a]
@@ -166,19 +172,20 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
         kc = up ? std::min(kc, int32_t(k)) : std::max(kc, int32_t(k));
     }
     const int32_t step = up ? 1 : -1;
-    const Lanes noLo = tMin;
     for (; kc >= 0 && kc < nA; kc += step) {
         const float lower = cg.lo[a] + float(kc) * cg.size[a];
         const float upper = cg.lo[a] + float(kc + 1) * cg.size[a];
         Lanes lo, hi;
         slabRange(up ? lower : upper, up ? upper : lower, up ? kc == 0 : kc == nA - 1,
-                  up ? kc == nA - 1 : kc == 0, noLo, limit, lo, hi);
+                  up ? kc == nA - 1 : kc == 0, tMin, limit, lo, hi);
         live &= ~Bits(lo > limit);  // this slab and every later one begin beyond its limit
         if (live == 0) break;
         const LaneMask here = live & Bits(lo <= hi);
         if (here == 0) continue;
         float r[4];
         rectangle(lo, hi, here, r);
+        // The rectangle is clipped to each coarse box widened as the rays' points are.
+        const float tolMax = MaxOf(tol, here);
         uint32_t cu0, cu1, cv0, cv1;
         cg.Range(u, r[0], r[1], cu0, cu1);
         cg.Range(v, r[2], r[3], cv0, cv1);
@@ -190,9 +197,7 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
                 ci[v] = cv;
                 const BrickIndex::Fine& fine = bricks.fine[cg.Index(ci)];
                 const BoxGrid& g = fine.grid;
-                // The rectangle clipped to this coarse box, widened as the rays' points are;
-                // not at the grid's edge, where the edge boxes hold what lies beyond.
-                const float tolMax = MaxOf(tol, here);
+                // Not at the grid's edge, where the edge boxes hold what lies beyond.
                 const float bu0 = cu == 0 ? -kInf : cg.lo[u] + float(cu) * cg.size[u] - tolMax;
                 const float bu1 =
                     cu + 1 == cg.n[u] ? kInf : cg.lo[u] + float(cu + 1) * cg.size[u] + tolMax;

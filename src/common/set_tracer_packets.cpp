@@ -82,12 +82,10 @@ PacketStart BeginPacketRays(const Ray* rays, size_t n, const Aabb& box, float sc
         inv[x] = 1.0f / d[x];
         StoreLanes(p.inv[x], inv[x]);
     }
-    const Lanes oMag = LaneMax(LaneMax(LaneAbs(o[0]), LaneAbs(o[1])), LaneAbs(o[2]));
-    StoreLanes(p.oMag, oMag);
+    StoreLanes(p.oMag, LaneMax(LaneMax(LaneAbs(o[0]), LaneAbs(o[1])), LaneAbs(o[2])));
     p.scale = scale;
-    auto tolerance = [&](const Lanes& t) { return kPointRel * ((oMag + LaneAbs(t)) + scale); };
-    const Lanes wMin = LoadLanes(tmin) - tolerance(LoadLanes(tmin));
-    const Lanes wMax = LoadLanes(tmax) + tolerance(LoadLanes(tmax));
+    const Lanes wMin = LoadLanes(tmin) - p.Tolerance(LoadLanes(tmin));
+    const Lanes wMax = LoadLanes(tmax) + p.Tolerance(LoadLanes(tmax));
     // IntersectBox: its slab test, with its comparisons.
     Lanes t0 = wMin, t1 = wMax;
     LaneMask miss = 0;
@@ -107,7 +105,7 @@ PacketStart BeginPacketRays(const Ray* rays, size_t n, const Aabb& box, float sc
     s.tStart = t0;
     s.tEnd = t1;
     s.inBox = lanes & ~miss;
-    const Lanes tol0 = 2.0f * tolerance(wMin);
+    const Lanes tol0 = 2.0f * p.Tolerance(wMin);
     LaneBools outside = LaneAbs(wMin) == kInf;  // isfinite(wMin) is false: never outside
     outside = ~outside & ~(wMin != wMin);
     LaneBools off = LaneBools{} != 0;
@@ -125,10 +123,8 @@ template <bool kAnyHit>
 void SetTracer::TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {
     RayPacket p;
     const PacketStart start = BeginPacketRays(rays, n, set_.Box(), set_.Scale(), p);
-    const Lanes oMag = LoadLanes(p.oMag);
-    auto tolerance = [&](const Lanes& t) { return kPointRel * ((oMag + LaneAbs(t)) + p.scale); };
     // Usable as Trace decides: in the box, and within the bricks' margin.
-    const LaneMask usable = start.inBox & Bits(3.0f * tolerance(start.tEnd) <= bricks_.margin);
+    const LaneMask usable = start.inBox & Bits(3.0f * p.Tolerance(start.tEnd) <= bricks_.margin);
     // The packet's axis: the one its rays move along most, and the rays moving its way.
     float sum[3] = {0.0f, 0.0f, 0.0f};
     for (LaneMask m = usable; m != 0; m &= m - 1) {
@@ -150,9 +146,9 @@ void SetTracer::TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* h
 
     ctx.NextPacket();
     ctx.counters.rays += uint64_t(__builtin_popcount(packet));
-    const Lanes tMin = start.tStart - tolerance(start.tStart);
-    const Lanes tEndSlack = start.tEnd + tolerance(start.tEnd);
-    const Lanes tol = tolerance(LaneMax(LaneAbs(tMin), tEndSlack));
+    const Lanes tMin = start.tStart - p.Tolerance(start.tStart);
+    const Lanes tEndSlack = start.tEnd + p.Tolerance(start.tEnd);
+    const Lanes tol = p.Tolerance(LaneMax(LaneAbs(tMin), tEndSlack));
     StoreLanes(p.tMin, tMin);
     StoreLanes(p.limit, tEndSlack);
     StoreLanes(p.tol, tol);
@@ -170,19 +166,16 @@ void SetTracer::TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* h
             p.limit[l] = -kInf;  // its hit is found: the ray reads nothing more
             return;
         }
-        const float bestT = hits[l].t;
-        p.limit[l] = std::min(tEndSlack[l],
-                              bestT + kPointRel * (p.oMag[l] + std::abs(bestT) + p.scale));
+        p.limit[l] = std::min(tEndSlack[l], hits[l].t + p.Tolerance(l, hits[l].t));
     };
     // The Initial_List, as Trace takes it (none for a ray from outside the box).
     for (LaneMask m = packet & ~start.startsOutside; m != 0; m &= m - 1) {
         const int l = __builtin_ctz(m);
         const float ts = start.tStart[l];
         const Vec3 o(p.o[0][l], p.o[1][l], p.o[2][l]), d(p.d[0][l], p.d[1][l], p.d[2][l]);
-        locator_->ForEachContaining(o + ts * d, kPointRel * (p.oMag[l] + std::abs(ts) + p.scale),
-                                    [&](uint32_t id) {
-                                        if (!(kAnyHit && hits[l].Valid())) test(l, id);
-                                    });
+        locator_->ForEachContaining(o + ts * d, p.Tolerance(l, ts), [&](uint32_t id) {
+            if (!(kAnyHit && hits[l].Valid())) test(l, id);
+        });
         if (kAnyHit && hits[l].Valid()) packet &= ~(1u << l);
     }
     if (packet == 0) return;
