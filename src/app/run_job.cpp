@@ -10,7 +10,6 @@
 
 #include "accel_factory.h"
 #include "byte_pack.h"
-#include "camera.h"
 #include "classical.h"
 #include "errors.h"
 #include "exr_io.h"
@@ -154,9 +153,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
                              " is outside the " + std::to_string(frame.GridWidth()) + "x" +
                              std::to_string(frame.GridHeight()) + " ray grid");
         }
-        const Camera camera(scene.camera, scene.origin);
-        const Ray ray = frame.corners ? camera.CornerRay(px, py, frame.width, frame.height)
-                                      : camera.PixelRay(px, py, frame.width, frame.height);
+        // The grid's rays as a render makes them.
+        const Renderer renderer(scene, *accel, options, frame);
+        const Ray ray = renderer.GridRay(px, py);
         std::string log;
         TraceContext ctx(scene.NumPrims());
         ctx.walkLog = &log;
@@ -184,9 +183,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
             for (int j = y0; j <= y1; ++j) {
                 for (int i = x0; i <= x1; ++i) {
                     if (i == px && j == py) mine = tile.size();
-                    tile.push_back(frame.corners
-                                       ? camera.CornerRay(i, j, frame.width, frame.height)
-                                       : camera.PixelRay(i, j, frame.width, frame.height));
+                    tile.push_back(renderer.GridRay(i, j));
                 }
             }
             std::vector<Hit> hits(tile.size());

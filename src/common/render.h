@@ -69,6 +69,9 @@ public:
     void TracePoint(int i, int row, FrameBuffers& buffers, TraceContext& ctx,
                     RenderStats& stats) const;
     const FrameSpec& Frame() const { return frame_; }
+    // The eye ray of grid point (i, j): a pixel centre, or an SPD grid corner.
+    Ray GridRay(int i, int j) const;
+    // The eye ray of grid point (i, j): a pixel centre, or an SPD grid corner.
 
 private:
     // What shading needs of the surface at a hit: point, normals, material.
@@ -166,7 +169,6 @@ private:
     // Its colour: the share of lights seen.
     Vec3 SeenShare(size_t seen) const;
 
-    Ray GridRay(int i, int j) const;
 
     const Scene& scene_;
     const Accelerator& accel_;

@@ -53,5 +53,23 @@ expect_exit 0 "trace-pixel slices" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" -
     --walk slices --trace-pixel 256,300
 grep -q "  slice " out.txt || fail "trace-pixel --walk slices shows no slices"
 grep -q "brute force: the same hit" out.txt || fail "trace-pixel slices: SET and brute force differ"
+# The ray it traces is the render's (here the SPD corner grid's): its hit is the hit map's.
+for px in "5,7" "256,300" "500,11"; do
+    expect_exit 0 "render for trace-pixel $px" -- "$SET_MPI" "$SRC/tests/data/mount_2.nff" --spd \
+        --hits grid.bin -o grid.exr -q
+    expect_exit 0 "trace-pixel $px, corner grid" -- "$SET_MPI" "$SRC/tests/data/mount_2.nff" --spd \
+        --trace-pixel "$px"
+    python3 - grid.bin out.txt "$px" <<'PY' || fail "trace-pixel $px: not the render's ray"
+import re, struct, sys
+data = open(sys.argv[1], "rb").read()
+w, h = struct.unpack_from("<ii", data, 8)
+x, y = map(int, sys.argv[3].split(","))
+pid, t = struct.unpack_from("<if", data, 16 + 8 * (y * w + x))
+log = open(sys.argv[2]).read()
+m = re.search(r"nearest hit: primitive (\d+) at t=(\S+)", log)
+got = (int(m.group(1)), float(m.group(2))) if m else (-1, float("inf"))
+assert got[0] == pid and (pid < 0 or abs(got[1] - t) <= 1e-6 * abs(t)), (got, pid, t)
+PY
+done
 expect_exit 2 "trace-pixel outside" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --trace-pixel 9999,1
 finish
