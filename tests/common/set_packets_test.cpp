@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "classical.h"
+#include "packet_start.h"
 #include "random_scenes.h"
 #include "set_tracer.h"
 
@@ -202,6 +203,76 @@ TEST(SetPackets, OtherOptionsTraceRaysAlone) {
         ExpectBundlesExact(scene, set, 200, 9201, "options", a, b);
         EXPECT_EQ(a, b);  // the same walk, ray by ray
     }
+}
+
+// The packet's start is BeginSetRay's, lane by lane, bit for bit: on random rays (inside and
+// outside the box, on its faces, axis-parallel, with +-0 components, finite intervals) and
+// partial packets.
+TEST(SetPackets, StartEqualsBeginSetRayLaneByLane) {
+    testutil::RandomSceneOptions so;
+    so.nPrims = 200;
+    so.seed = 9300;
+    const Scene scene = testutil::RandomScene(so);
+    const SetTracer set(scene, SetOptions{});
+    const Aabb& box = set.Structure().Box();
+    const float scale = set.Structure().Scale();
+    testutil::RandomRayOptions ro;
+    ro.seed = 9301;
+    ro.axisParallelFraction = 0.2;
+    ro.zeroComponentFraction = 0.2;
+    ro.segmentFraction = 0.3;
+    ro.planes = {std::vector<float>{box.lo.x, box.hi.x}, std::vector<float>{box.lo.y, box.hi.y},
+                 std::vector<float>{box.lo.z, box.hi.z}};
+    std::vector<Ray> rays = testutil::RandomRays(scene, 20000, ro);
+    // And rays from just outside the box's faces, where the start's tolerance decides
+    // (0.5 to 3 of it off the face), into the box or along the face (+-0 across it).
+    const Vec3 centre = 0.5f * (box.lo + box.hi);
+    for (int a = 0; a < 3; ++a) {
+        for (int side = 0; side < 2; ++side) {
+            for (float k : {0.0f, 0.5f, 1.5f, 2.5f, 3.0f}) {
+                for (int dirKind = 0; dirKind < 3; ++dirKind) {
+                    Ray r;
+                    r.origin = centre;
+                    const float face = side ? box.hi[a] : box.lo[a];
+                    r.origin[a] = face;
+                    const float tol = RayFrame(r, scale).Tolerance(0.0f);
+                    r.origin[a] = face + (side ? 1.0f : -1.0f) * k * tol;
+                    r.dir = glm::normalize(Vec3(0.3f, -0.5f, 0.7f));
+                    if (dirKind == 0) r.dir[a] = side ? -1.0f : 1.0f;  // into the box
+                    else r.dir[a] = dirKind == 1 ? 0.0f : -0.0f;       // along the face
+                    rays.push_back(r);
+                }
+            }
+        }
+    }
+    size_t inBox = 0, outside = 0, nBad = 0;
+    for (size_t i = 0; i < rays.size(); i += kPacketRays) {
+        const size_t n = std::min(rays.size() - i, size_t(1 + i / kPacketRays % kPacketRays));
+        RayPacket p;
+        const PacketStart start = BeginPacketRays(rays.data() + i, n, box, scale, p);
+        EXPECT_EQ(start.inBox >> n, 0u);  // nothing past the packet's rays
+        for (size_t l = 0; l < n; ++l) {
+            SetRayFrame f;
+            const bool in = BeginSetRay(rays[i + l], box, scale, f);
+            const bool packetIn = (start.inBox >> l) & 1u;
+            bool same = in == packetIn;
+            if (in && packetIn) {
+                ++inBox;
+                outside += f.startsOutside;
+                same = f.tStart == start.tStart[l] && f.tEnd == start.tEnd[l] &&
+                       f.startsOutside == bool((start.startsOutside >> l) & 1u) &&
+                       f.inv == Vec3(p.inv[0][l], p.inv[1][l], p.inv[2][l]) && f.oMag == p.oMag[l];
+            }
+            if (!same && nBad++ < 3) {
+                ADD_FAILURE() << "lane " << l << " starts unlike BeginSetRay: "
+                              << testutil::DescribeRay(rays[i + l]);
+            }
+        }
+    }
+    // Both kinds of start were met.
+    EXPECT_GT(inBox, 1000u);
+    EXPECT_GT(outside, 100u);
+    EXPECT_GT(inBox - outside, 100u);
 }
 
 }  // namespace
