@@ -29,7 +29,7 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(set_flags INTERFACE -O3)
 endif()
 # Floating-point expressions as written, never fused into multiply-adds: the SIMD reading of
-# four faces must compute what reading each alone computes (brick_walk.h), whatever
+# four faces must compute what reading each alone computes (set/brick_walk.h), whatever
 # instructions the target CPU offers.
 target_compile_options(set_flags INTERFACE -ffp-contract=off)
 # The build machine's instructions make the SET walk 7-11% faster here (docs/performance.md,
@@ -57,10 +57,11 @@ add_custom_target(set_git_commit
   BYPRODUCTS ${SET_GENERATED_DIR}/set_git_commit.h
   COMMENT "Reading the git commit")
 
-# The geometry and rendering core: never includes <mpi.h>.
-file(GLOB SET_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/common/*.cpp)
+# The geometry and rendering core: never includes <mpi.h>. Every include names its folder from
+# src/ ("common/set/tracer.h"), so src/ is the one include directory exported.
+file(GLOB_RECURSE SET_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/common/*.cpp)
 add_library(set_common STATIC ${SET_COMMON_SOURCES})
-target_include_directories(set_common PUBLIC ${CMAKE_SOURCE_DIR}/src/common ${SET_GENERATED_DIR})
+target_include_directories(set_common PUBLIC ${CMAKE_SOURCE_DIR}/src ${SET_GENERATED_DIR})
 add_dependencies(set_common set_git_commit)
 target_compile_definitions(set_common PUBLIC
   GLM_FORCE_XYZW_ONLY
@@ -70,6 +71,12 @@ target_link_libraries(set_common
   PUBLIC set_flags glm::glm Threads::Threads
   PRIVATE OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader_double)
 
+# The distributed protocol that needs no MPI (wire structs, router, hypercube, rank layout,
+# slice storage, remote walk, iPSC model): one-process tests drive it over queues.
+file(GLOB SET_DIST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/dist/*.cpp)
+add_library(set_dist STATIC ${SET_DIST_SOURCES})
+target_link_libraries(set_dist PUBLIC set_common)
+
 # The roles of the distributed run (host, PU, AU), over a Transport: no MPI either, so the
 # protocols also run in one process inside unit tests.
 file(GLOB SET_ROLE_SOURCES CONFIGURE_DEPENDS
@@ -77,16 +84,14 @@ file(GLOB SET_ROLE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/pu/*.cpp
   ${CMAKE_SOURCE_DIR}/src/au/*.cpp)
 add_library(set_roles STATIC ${SET_ROLE_SOURCES})
-target_include_directories(set_roles PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(set_roles PUBLIC set_common)
+target_link_libraries(set_roles PUBLIC set_dist)
 
 # The program, with the only code that calls MPI (src/comm).
 file(GLOB SET_APP_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/app/*.cpp
   ${CMAKE_SOURCE_DIR}/src/comm/*.cpp)
 add_executable(set_mpi ${SET_APP_SOURCES})
-target_include_directories(set_mpi PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(set_mpi PRIVATE set_roles set_common MPI::MPI_CXX)
+target_link_libraries(set_mpi PRIVATE set_roles MPI::MPI_CXX)
 set_target_properties(set_mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # An independent double-precision tracer of the SPD ray counts, its own code with nothing from

@@ -7,11 +7,11 @@
 #include <unistd.h>
 
 #include "app/run_job.h"
-#include "atomic_file.h"
+#include "common/util/atomic_file.h"
 #include "comm/mpi_session.h"
-#include "errors.h"
-#include "interrupt.h"
-#include "options.h"
+#include "common/util/errors.h"
+#include "common/util/interrupt.h"
+#include "common/options.h"
 
 namespace {
 

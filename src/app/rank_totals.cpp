@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <thread>
 
-#include "byte_pack.h"
-#include "errors.h"
-#include "hypercube.h"
-#include "ipsc_model.h"
+#include "common/util/byte_pack.h"
+#include "common/util/errors.h"
+#include "dist/hypercube.h"
+#include "dist/ipsc_model.h"
 
 namespace setmpi {
 namespace {

@@ -7,13 +7,13 @@
 #include <vector>
 
 #include "au/au_role.h"
-#include "options.h"
+#include "common/options.h"
 #include "pu/pu_role.h"
-#include "rank_layout.h"
-#include "render.h"
-#include "router.h"
-#include "run_report.h"
-#include "slice_storage.h"
+#include "dist/rank_layout.h"
+#include "common/render/render.h"
+#include "dist/router.h"
+#include "common/report/run_report.h"
+#include "dist/slice_storage.h"
 
 namespace setmpi {
 

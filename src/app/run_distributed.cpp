@@ -13,14 +13,14 @@
 
 #include "app/phase_watchdog.h"
 #include "app/rank_totals.h"
-#include "byte_pack.h"
+#include "common/util/byte_pack.h"
 #include "comm/mpi_transport.h"
-#include "errors.h"
+#include "common/util/errors.h"
 #include "host/host_output.h"
 #include "host/set_distribution.h"
-#include "image_error.h"
-#include "interrupt.h"
-#include "progress.h"
+#include "common/image/image_error.h"
+#include "common/util/interrupt.h"
+#include "common/util/progress.h"
 #include "pu/cell_cache.h"
 
 namespace setmpi {

@@ -7,11 +7,11 @@
 #include <optional>
 
 #include "comm/mpi_session.h"
-#include "exr_io.h"
-#include "options.h"
-#include "render.h"
-#include "run_report.h"
-#include "scene_setup.h"
+#include "common/image/exr_io.h"
+#include "common/options.h"
+#include "common/render/render.h"
+#include "common/report/run_report.h"
+#include "common/scene/setup.h"
 
 namespace setmpi {
 

@@ -8,16 +8,16 @@
 #include <cstdio>
 #include <type_traits>
 
-#include "accel_factory.h"
-#include "byte_pack.h"
-#include "classical.h"
-#include "errors.h"
-#include "exr_io.h"
-#include "image_error.h"
+#include "common/factory/accel_factory.h"
+#include "common/util/byte_pack.h"
+#include "common/accel/classical.h"
+#include "common/util/errors.h"
+#include "common/image/exr_io.h"
+#include "common/image/image_error.h"
 #include "host/host_output.h"
-#include "render.h"
-#include "run_report.h"
-#include "scene_setup.h"
+#include "common/render/render.h"
+#include "common/report/run_report.h"
+#include "common/scene/setup.h"
 
 namespace setmpi {
 namespace {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "comm/mpi_session.h"
-#include "options.h"
+#include "common/options.h"
 
 namespace setmpi {
 

@@ -8,8 +8,8 @@
 #include <deque>
 #include <vector>
 
-#include "au_store.h"
-#include "router.h"
+#include "au/au_store.h"
+#include "dist/router.h"
 
 namespace setmpi {
 

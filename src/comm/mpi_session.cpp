@@ -1,4 +1,4 @@
-#include "mpi_session.h"
+#include "comm/mpi_session.h"
 
 #include <algorithm>
 #include <chrono>

@@ -8,7 +8,7 @@
 #include <list>
 #include <vector>
 
-#include "transport.h"
+#include "dist/transport.h"
 
 namespace setmpi {
 

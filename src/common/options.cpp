@@ -1,4 +1,4 @@
-#include "options.h"
+#include "common/options.h"
 
 #include <unistd.h>
 
@@ -7,9 +7,9 @@
 #include <functional>
 #include <sstream>
 
-#include "errors.h"
+#include "common/util/errors.h"
 #include "set_git_commit.h"
-#include "set_marks.h"
+#include "common/set/marks.h"
 
 namespace setmpi {
 namespace {

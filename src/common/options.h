@@ -7,14 +7,14 @@
 #include <string>
 #include <vector>
 
-#include "geometry.h"
-#include "scene.h"
-#include "set_structure.h"
-#include "slice_storage.h"
+#include "common/geometry/geometry.h"
+#include "common/geometry/scene.h"
+#include "common/set/structure.h"
+#include "dist/slice_storage.h"
 
 namespace setmpi {
 
-// The normal of the SPD shadow-ray test on transmitters (render.cpp).
+// The normal of the SPD shadow-ray test on transmitters (render/render.cpp).
 enum class ShadowNormal { kFacing, kOutward };
 
 // kSecondary is a traversal workload of rays born inside the scene: per pixel, the eye ray,
@@ -82,7 +82,7 @@ struct Options {
     CellSizing cellSizing = CellSizing::kVarying;
     SetWalk setWalk = SetWalk::kBricks;
     BrickGrid brickGrid = BrickGrid::kAuto;
-    uint8_t marking = 0;  // SET markings beyond cubical extents (set_marks.h)
+    uint8_t marking = 0;  // SET markings beyond cubical extents (set/marks.h)
     bool blankBypass = true;  // SET 5.5.3
     bool packets = kPacketsByDefault;  // SET brick walk: eye and shadow rays by 4 x 4 tiles
     bool columnSkip = true;   // SET column index

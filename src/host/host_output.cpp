@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <thread>
 
-#include "exr_io.h"
-#include "hits_io.h"
-#include "image.h"
-#include "json_writer.h"
-#include "png_io.h"
+#include "common/image/exr_io.h"
+#include "common/image/hits_io.h"
+#include "common/image/image.h"
+#include "common/util/json_writer.h"
+#include "common/image/png_io.h"
 #include "set_git_commit.h"
 
 namespace setmpi {

@@ -5,9 +5,9 @@
 
 #include <string>
 
-#include "options.h"
-#include "render.h"
-#include "run_report.h"
+#include "common/options.h"
+#include "common/render/render.h"
+#include "common/report/run_report.h"
 
 namespace setmpi {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "errors.h"
+#include "common/util/errors.h"
 
 namespace setmpi {
 

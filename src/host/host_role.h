@@ -7,11 +7,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "options.h"
-#include "progress.h"
-#include "rank_layout.h"
-#include "render.h"
-#include "router.h"
+#include "common/options.h"
+#include "common/util/progress.h"
+#include "dist/rank_layout.h"
+#include "common/render/render.h"
+#include "dist/router.h"
 
 namespace setmpi {
 

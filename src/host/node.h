@@ -10,8 +10,8 @@
 #include "au/au_role.h"
 #include "host/host_role.h"
 #include "pu/pu_role.h"
-#include "rank_layout.h"
-#include "router.h"
+#include "dist/rank_layout.h"
+#include "dist/router.h"
 
 namespace setmpi {
 

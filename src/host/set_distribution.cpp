@@ -2,8 +2,8 @@
 
 #include <chrono>
 
-#include "set_marks.h"
-#include "set_structure.h"
+#include "common/set/marks.h"
+#include "common/set/structure.h"
 
 namespace setmpi {
 

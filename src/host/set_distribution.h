@@ -7,15 +7,15 @@
 #include <memory>
 #include <vector>
 
-#include "accel_factory.h"
+#include "common/factory/accel_factory.h"
 #include "au/au_role.h"
 #include "host/host_role.h"
 #include "host/node.h"
 #include "pu/pu_role.h"
-#include "rank_layout.h"
-#include "set_bricks.h"
-#include "set_remote_walk.h"
-#include "slice_storage.h"
+#include "dist/rank_layout.h"
+#include "common/set/bricks.h"
+#include "dist/remote_walk.h"
+#include "dist/slice_storage.h"
 
 namespace setmpi {
 

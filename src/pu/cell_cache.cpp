@@ -1,6 +1,6 @@
 #include "pu/cell_cache.h"
 
-#include "byte_pack.h"
+#include "common/util/byte_pack.h"
 
 namespace setmpi {
 

@@ -11,8 +11,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "au_store.h"
-#include "set_bricks.h"
+#include "au/au_store.h"
+#include "common/set/bricks.h"
 
 namespace setmpi {
 

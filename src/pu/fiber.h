@@ -1,5 +1,5 @@
 // Cooperative fibers: a processor unit traces each start ray's intensity tree on a fiber, so
-// the shading recursion (render_shade.cpp) runs unchanged and simply pauses where a ray waits
+// the shading recursion (render/shade.cpp) runs unchanged and simply pauses where a ray waits
 // for object lists from the AUs; the PU meanwhile runs the other trees. One thread runs all
 // fibers of a PU; a fiber gives the processor back only by Yield, and never resumes another.
 //

@@ -1,6 +1,6 @@
 // A processor unit (dissertation 8.3.3): start rays arrive from the host into its input
 // queue; each is traced as an intensity tree on a fiber of its own (the Whitted recursion of
-// render_shade.cpp, unchanged), whose rays walk the SET slices window by window
+// render/shade.cpp, unchanged), whose rays walk the SET slices window by window
 // (RemoteWalk), asking the AUs that hold the slices for object lists. A ray waiting for
 // lists sits in the wait queue while the other trees go on; requests for the same AU are
 // packed into one message. Finished trees go back to the host as final intensities.
@@ -11,15 +11,15 @@
 #include <memory>
 #include <vector>
 
-#include "accel.h"
-#include "au_store.h"
-#include "options.h"
+#include "common/accel/accel.h"
+#include "au/au_store.h"
+#include "common/options.h"
 #include "pu/cell_cache.h"
 #include "pu/fiber.h"
-#include "rank_layout.h"
-#include "render.h"
-#include "router.h"
-#include "set_remote_walk.h"
+#include "dist/rank_layout.h"
+#include "common/render/render.h"
+#include "dist/router.h"
+#include "dist/remote_walk.h"
 
 namespace setmpi {
 

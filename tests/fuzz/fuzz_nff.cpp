@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "errors.h"
-#include "scene_io.h"
+#include "common/util/errors.h"
+#include "common/scene/loaders.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {

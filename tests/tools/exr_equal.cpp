@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "exr_io.h"
+#include "common/image/exr_io.h"
 
 int main(int argc, char** argv) {
     if (argc < 3) {

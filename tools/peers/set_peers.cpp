@@ -29,12 +29,12 @@
 #include <string>
 #include <vector>
 
-#include "accel_factory.h"
-#include "camera.h"
-#include "errors.h"
-#include "options.h"
-#include "primitives.h"
-#include "scene_setup.h"
+#include "common/factory/accel_factory.h"
+#include "common/render/camera.h"
+#include "common/util/errors.h"
+#include "common/options.h"
+#include "common/geometry/primitives.h"
+#include "common/scene/setup.h"
 #include "set_git_commit.h"
 
 namespace setmpi {

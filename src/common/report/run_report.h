@@ -1,0 +1,102 @@
+// What a run reports: the statistics JSON of interface.md and the summary table on stderr.
+// Built from counters only, so every rank layout that traces the same rays reports the same.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <optional>
+
+#include "common/factory/accel_factory.h"
+#include "common/image/image_error.h"
+#include "common/options.h"
+#include "common/render/render.h"
+#include "common/geometry/scene.h"
+
+namespace setmpi {
+
+struct RankReport {
+    int rank = 0;
+    std::string role;
+    uint64_t rays = 0;
+    uint64_t requestsServed = 0;
+    uint64_t messagesSent = 0;  // point-to-point sends, its own and forwards
+    uint64_t bytesSent = 0;
+    double busySeconds = 0.0;
+    // The distributed run (issue 5).
+    double idleSeconds = 0.0, cpuSeconds = 0.0, idleCpuSeconds = 0.0;
+    uint64_t ownMessages = 0, ownBytes = 0, forwards = 0;
+    uint64_t startRays = 0, requestsSent = 0, localRequests = 0, requestMessages = 0;
+    uint64_t tests = 0, steps = 0;
+    uint64_t inputQueueMax = 0, waitQueueMax = 0, requestQueueMax = 0;
+    double inputQueueMean = 0, waitQueueMean = 0, requestQueueMean = 0;
+    uint64_t auFaces = 0, auBytes = 0, auSlices = 0;
+    uint64_t cacheHits = 0, cacheMisses = 0, boxRequests = 0, boxesServed = 0;
+};
+
+struct LinkReport {
+    int a = 0, b = 0;
+    uint64_t messages = 0, bytes = 0;  // both directions
+};
+
+struct MpiReport {
+    bool distributed = false;
+    std::string layout;  // "0 host, 1 AU, ..."
+    std::string topology, roles, schedule, controller, storage;
+    uint64_t messages = 0, bytes = 0;  // end-to-end
+    uint64_t hops = 0;                 // links crossed, over all end-to-end messages
+    std::vector<uint64_t> hopHistogram;
+    std::vector<LinkReport> links;
+    int aus = 0, ausUsed = 0;
+    int cacheCells = 0;
+    double cpuSeconds = 0, idleCpuSeconds = 0;  // over all ranks; the part spent waiting
+    uint64_t cacheHits = 0, cacheMisses = 0;
+    // --hot-slices: the slices whose faces the AUs reported most, hottest first, and the
+    // candidates over all slices.
+    struct HotSlice {
+        uint64_t slice = 0;
+        int axis = 0;
+        uint32_t index = 0;
+        float position = 0;
+        int au = 0;
+        uint64_t candidates = 0;
+    };
+    int hotSlicesAsked = 0;
+    std::vector<HotSlice> hotSlices;
+    uint64_t sliceCandidates = 0;
+    uint64_t slicesWithCandidates = 0;
+    double imbalancePu = 0, imbalanceAu = 0;  // max / mean: rays traced, requests served
+    double imbalancePuBusy = 0, imbalanceAuBusy = 0;
+    std::string model;  // --model: the machine
+    std::vector<double> modelSeconds;  // predicted, per dimension d = 1..7 (index d - 1)
+    double modelHereSeconds = 0;       // this run predicted on that machine
+};
+
+struct RunReport {
+    std::string scene;
+    std::string accel;
+    int ranks = 1;
+    int width = 0, height = 0;
+    uint64_t spheres = 0, triangles = 0, polygons = 0, cones = 0, degenerate = 0;
+    RenderStats stats;
+    uint64_t nPrimitiveIds = 0;
+    size_t accelBytes = 0;
+    double loadSeconds = 0.0, preprocessSeconds = 0.0, traceSeconds = 0.0, totalSeconds = 0.0;
+    // Writing the image files (EXR, PNG previews, hit map) before the statistics.
+    double outputSeconds = 0.0;
+    std::vector<RankReport> perRank;
+    MpiReport mpi;
+    StructureFacts structure;
+    std::vector<std::string> argv;
+    Options options;
+    std::optional<ImageError> error;  // against --reference
+};
+
+// Fills the scene-derived fields (path, primitive counts).
+void DescribeScene(const Scene& scene, RunReport& report);
+
+std::string StatsJson(const RunReport& report);
+std::string SummaryText(const RunReport& report);
+
+}  // namespace setmpi

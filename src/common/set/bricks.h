@@ -1,0 +1,122 @@
+// SET's cells gathered into bricks: the fast walk of the default `--walk bricks`.
+//
+// The slice walk of 5.4.3 pays for every slice a ray crosses, and a scene of n objects has up
+// to 6n slices. The bricks group the slices' contents by where they are: a two-level grid of
+// boxes over the structure's box (a coarse grid, and in each coarse box a finer one sized to
+// what lies there), each box listing the extent faces (the slice entries) inside it, by axis
+// and side. A ray walks the boxes it passes through, in order, and in each box reads only the
+// faces of the slices it can enter an extent through: a ray moving up an axis enters an
+// extent only through the extent's lower face on that axis (through its upper face moving
+// down). Empty boxes are the blank volumes of 5.5.3, skipped at the cost of one step.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/geometry/geometry.h"
+#include "common/set/marks.h"
+#include "common/set/structure.h"
+
+namespace setmpi {
+
+// The face of one extent perpendicular to an axis, on the slice at `pos`, in that slice's
+// (u, v) axes.
+struct FaceRecord {
+    float pos = 0;
+    float u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+    uint32_t primId = 0;
+};
+
+// Up to four face records of one list, by field, so a walk tests the four at once (SSE). A
+// list's last block is padded with lanes that no ray crosses: pos NaN (every comparison of
+// its crossing t fails) and an empty rectangle.
+constexpr int kBlockLanes = 4;
+struct alignas(16) FaceBlock {
+    float pos[kBlockLanes], u0[kBlockLanes], u1[kBlockLanes], v0[kBlockLanes], v1[kBlockLanes];
+    uint32_t primId[kBlockLanes];
+    bool Real(int lane) const { return pos[lane] == pos[lane]; }  // not padding (NaN)
+    FaceRecord Record(int lane) const {
+        return FaceRecord{pos[lane], u0[lane], u1[lane], v0[lane], v1[lane], primId[lane]};
+    }
+};
+
+// A uniform 3-D grid of boxes.
+struct BoxGrid {
+    // Plain arrays: glm's vec3 indexing by a variable is a switch, at every step of a walk.
+    float lo[3] = {0, 0, 0}, size[3] = {1, 1, 1}, invSize[3] = {1, 1, 1};
+    uint32_t n[3] = {1, 1, 1};
+    size_t NumBoxes() const { return size_t(n[0]) * n[1] * n[2]; }
+    size_t Index(const uint32_t i[3]) const { return (size_t(i[2]) * n[1] + i[1]) * n[0] + i[0]; }
+    // The clamped range of boxes along axis a overlapping [lo, hi].
+    void Range(int a, float lo, float hi, uint32_t& i0, uint32_t& i1) const {
+        CellGrid::Range(lo, hi, this->lo[a], invSize[a], n[a], i0, i1);
+    }
+};
+
+// The kinds of face, kind = 2 * axis + (upper face ? 1 : 0).
+constexpr int kFaceKinds = 6;
+
+struct BrickIndex {
+    BoxGrid coarse;
+    struct Fine {
+        BoxGrid grid;          // over the coarse box
+        uint32_t firstBox;     // its boxes' index in the fine numbering
+    };
+    std::vector<Fine> fine;          // per coarse box
+    std::vector<uint32_t> start;     // kFaceKinds * fine boxes + 1 offsets into blocks
+    std::vector<FaceBlock> blocks;   // box by box, kind by kind, in the readers' order
+    size_t nRecords = 0;             // real (not padding) lanes of the blocks
+    // A face is listed in every box it reaches grown by `margin` in all three axes. The walk
+    // may use the bricks only while its point tolerance plus the rounding of its box steps
+    // stays below the margin (rays from far outside the scene take the slice walk).
+    float margin = 0;
+    size_t Bytes() const {
+        return sizeof(*this) + fine.size() * sizeof(Fine) + start.size() * sizeof(uint32_t) +
+               blocks.size() * sizeof(FaceBlock);
+    }
+    // The records of list `slot` (kFaceKinds * fine box + kind), in order.
+    std::vector<FaceRecord> List(size_t slot) const {
+        std::vector<FaceRecord> list;
+        for (uint32_t b = start[slot]; b < start[slot + 1]; ++b) {
+            for (int l = 0; l < kBlockLanes; ++l) {
+                if (blocks[b].Real(l)) list.push_back(blocks[b].Record(l));
+            }
+        }
+        return list;
+    }
+};
+
+// Faces per coarse box and per fine box aimed at by the sizing, and the fine grid's bound
+// per side (tuning constants, measured by scripts/bench-primary: fewer boxes mean longer
+// lists, more boxes more steps).
+struct BrickSizing {
+    double facesPerCoarseBox = 256.0;
+    double facesPerFineBox = 6.0;
+    uint32_t maxFinePerSide = 16;
+};
+// The default, best on most SPD scenes; and a finer coarse grid for scenes whose detail is
+// concentrated in a small part of the box (tree: 1.5x faster with it, the others 5-10% slower).
+constexpr BrickSizing kBrickSizingCoarse{256.0, 6.0, 16};
+constexpr BrickSizing kBrickSizingFine{64.0, 6.0, 32};
+// The margin relative to the scene size.
+constexpr float kBrickMarginRel = 2e-4f;
+
+// One face of an extent piece, as the bricks list it; kind = 2 * axis + (upper face ? 1 : 0).
+struct BrickFace {
+    FaceRecord record;
+    uint32_t kind = 0;
+    int Axis() const { return int(kind / 2); }
+};
+
+// The six faces of every piece (ExtentPieces), piece by piece.
+std::vector<BrickFace> ExtentFaces(const std::vector<ExtentPiece>& pieces);
+
+// Over the given faces (all of a structure's, or an auxiliary unit's share), inside `box`
+// (the structure's box, whatever the share) with the margin of a structure of size `scale`.
+BrickIndex BuildBrickIndex(const std::vector<BrickFace>& faces, const Aabb& box, float scale,
+                           const BrickSizing& sizing = kBrickSizingCoarse);
+// Over the faces of the objects' extent pieces.
+BrickIndex BuildBrickIndex(const std::vector<ExtentPiece>& pieces, const Aabb& box, float scale,
+                           const BrickSizing& sizing = kBrickSizingCoarse);
+
+}  // namespace setmpi

@@ -1,0 +1,69 @@
+// Ray_Tracer_SET (dissertation 5.4.3): a ray walks from slice to slice in the order it meets
+// them, testing the object lists of the cells it crosses, and stops once the distance walked
+// passes the nearest hit found ("dist" early exit).
+#pragma once
+
+#include <memory>
+
+#include "common/accel/accel.h"
+#include "common/set/extent_locator.h"
+#include "common/set/bricks.h"
+#include "common/set/marks.h"
+#include "common/set/ray_frame.h"
+#include "common/set/structure.h"
+
+namespace setmpi {
+
+class SetTracer : public Accelerator {
+public:
+    SetTracer(const Scene& scene, const SetOptions& options);
+    // Over the given primitives only; Insert adds more (5.9.1).
+    SetTracer(const Scene& scene, const SetOptions& options,
+              const std::vector<uint32_t>& initialIds);
+    void Insert(const std::vector<uint32_t>& primIds);
+    std::string Name() const override { return "set"; }
+    Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
+    bool Occluded(const Ray& ray, TraceContext& ctx) const override;
+    // Rays by packets (set/packets/walk.h, set/tracer_packets.cpp) where TracesPackets.
+    void IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const override;
+    void OccludedCoherent(const Ray* rays, size_t n, TraceContext& ctx,
+                          bool* occluded) const override;
+    // With the brick walk, cubical extents (marks test one ray at a time) and --packets on.
+    bool TracesPackets() const override;
+    size_t Bytes() const override;
+    const SetStructure& Structure() const { return set_; }
+    // Face records of the brick walk (0 with the slice walk).
+    size_t BrickRecords() const { return bricks_.nRecords; }
+    const BrickIndex& Bricks() const { return bricks_; }
+    // Which grid the bricks use (BrickGrid::kAuto resolved).
+    BrickGrid ChosenBrickGrid() const { return chosenGrid_; }
+
+private:
+    void RebuildWalkIndexes();
+    // The estimated cost of the current bricks on a fixed sample of rays through the scene.
+    double SampleBrickCost(const std::vector<ExtentPiece>& pieces) const;
+    // Leaves in `best` the nearest hit (kAnyHit: any hit) in the ray's interval: the
+    // Initial_List, then the brick walk or the slice walk (Ray_Tracer_SET) from tStart.
+    template <bool kAnyHit>
+    void Trace(const Ray& ray, TraceContext& ctx, Hit& best) const;
+    // Both return true when kAnyHit and a hit was found; `test(id)` tests one object.
+    // Up to kPacketRays rays: those the packet walk can take walk together, the others alone.
+    // kAnyHit: any hit of each ray (a lane leaves the walk at its first).
+    template <bool kAnyHit>
+    void TracePacket(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const;
+    template <bool kAnyHit, typename Test>
+    bool WalkSlices(const Ray& ray, TraceContext& ctx, const Hit& best, float tStart,
+                    float tEnd, Test& test) const;
+    template <bool kAnyHit, typename Test>
+    bool WalkBricks(const SetRayFrame& frame, TraceContext& ctx, const Hit& best,
+                    float tStart, float tEnd, Test& test) const;
+
+    const Scene& scene_;
+    SetStructure set_;
+    std::unique_ptr<ExtentLocator> locator_;
+    BrickIndex bricks_;  // empty unless the walk is kBricks
+    BrickGrid chosenGrid_ = BrickGrid::kCoarse;
+    SetMarks marks_;
+};
+
+}  // namespace setmpi

@@ -1,0 +1,93 @@
+// Every message of the distributed run (issue 5, dissertation 8.3), as plain structs with
+// fixed-width fields. A message is a MsgHeader followed by `count` items of its type (and,
+// for a reply, the candidates of its entries). Messages travel between hypercube neighbours
+// only; a Router forwards those addressed further on (e-cube routing, dist/hypercube.h).
+#pragma once
+
+#include <cstdint>
+#include <type_traits>
+
+#include "au/au_store.h"
+
+namespace setmpi {
+
+enum MsgType : uint16_t {
+    kMsgWorkRequest = 1,  // PU -> host: "P is available" for `aux` more start rays (on demand)
+    kMsgWork,             // host -> PU: `count` WorkRange, start rays to trace
+    kMsgListRequest,      // PU (or the controller for it) -> AU: `count` ListRequest; aux = the PU's rank
+    kMsgControllerRequest,  // PU -> object controller: `count` ListRequest; aux = the AU's rank
+    kMsgListReply,        // AU -> PU: `count` ReplyEntry, then every entry's candidates in order
+    kMsgResults,          // PU -> host: `count` PointResult, finished start rays
+    kMsgStop,             // host -> every rank: all start rays are in, stop
+    kMsgBoxRequest,       // PU -> AU (--cache-cells): `count` BoxRequest, cells to send whole
+    kMsgBoxReply,         // AU -> PU: `count` BoxReplyEntry, then every box's FaceBlocks in order
+};
+
+const char* MsgTypeName(uint16_t type);
+
+struct MsgHeader {
+    uint16_t type = 0;
+    uint16_t hops = 0;  // links crossed so far
+    int32_t src = 0;    // the rank that made the message
+    int32_t dst = 0;    // the rank it is for
+    uint32_t count = 0; // items after the header
+    uint32_t aux = 0;   // per type (see MsgType)
+    uint32_t bytes = 0; // the whole message, header included
+};
+
+// Grid points [first, first + count) of the ray grid, row-major: start rays.
+struct WorkRange {
+    uint32_t first = 0, count = 0;
+};
+
+// <ray, window>: the objects whose extent faces on the AU's slices the ray crosses in
+// [ta, tb] (AuStore::Collect). `ticket` names the PU's waiting ray.
+struct ListRequest {
+    uint32_t ticket = 0;
+    float o[3] = {0, 0, 0}, d[3] = {0, 0, 0};
+    float ta = 0, tb = 0;
+    uint32_t flags = 0;  // kRequestBricks
+};
+constexpr uint32_t kRequestBricks = 1;
+
+struct ReplyEntry {
+    uint32_t ticket = 0;
+    uint32_t nCandidates = 0;
+    uint32_t steps = 0;  // boxes (or faces) the AU walked for it
+};
+
+// --cache-cells: a PU asks for the whole contents of one of an AU's boxes (its cells: the
+// faces of every kind), to keep in its cache and walk itself.
+struct BoxRequest {
+    uint32_t ticket = 0;
+    uint32_t box = 0;
+};
+
+struct BoxReplyEntry {
+    uint32_t ticket = 0;
+    uint32_t box = 0;
+    uint32_t start[kFaceKinds + 1] = {};  // offsets of the kinds into the box's blocks
+};
+
+// One finished start ray (grid point k) with what the host stores of it.
+struct PointResult {
+    uint32_t k = 0;
+    int32_t primId = -1;
+    float t = 0, cosine = 0;
+    float color[3] = {0, 0, 0};
+    float cost[3] = {0, 0, 0};
+    int32_t firstAu = -1;  // the AU that sent the eye ray's first object list (--aov cost)
+    uint32_t rays = 0;     // rays its tree traced (the host's end-of-run check)
+};
+
+static_assert(std::is_trivially_copyable_v<MsgHeader>);
+static_assert(std::is_trivially_copyable_v<WorkRange>);
+static_assert(std::is_trivially_copyable_v<ListRequest>);
+static_assert(std::is_trivially_copyable_v<ReplyEntry>);
+static_assert(std::is_trivially_copyable_v<Candidate>);
+static_assert(std::is_trivially_copyable_v<PointResult>);
+static_assert(std::is_trivially_copyable_v<BoxRequest>);
+static_assert(std::is_trivially_copyable_v<BoxReplyEntry>);
+static_assert(std::is_trivially_copyable_v<FaceBlock>);
+
+}  // namespace setmpi

@@ -1,0 +1,31 @@
+// Which rank plays which role in a distributed run (dissertation 8.3, 8.3.7): rank 0 is the
+// host (the cube manager); with split roles the other ranks are auxiliary units (AUs),
+// processor units (PUs) and, with --controller rank, the object controller; with merged roles
+// every rank is both PU and AU. Impossible layouts are refused with what would work.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/options.h"
+
+namespace setmpi {
+
+enum RoleBits : unsigned { kRoleHost = 1, kRolePu = 2, kRoleAu = 4, kRoleController = 8 };
+
+struct RankLayout {
+    int size = 1;
+    std::vector<unsigned> roles;  // per rank, RoleBits
+    std::vector<int> pus;         // PU ranks, ascending
+    std::vector<int> aus;         // AU ranks: AU number i is rank aus[i]
+    std::vector<int> auIndex;     // per rank: its AU number, or -1
+    int controller = -1;          // the rank of the object controller (-1: replicated)
+
+    // Throws UsageError (exit 2) naming what would work.
+    static RankLayout Make(int size, const DistributedOptions& options);
+    std::string RoleName(int rank) const;  // "host", "PU", "AU", "PU+AU", "host+PU+AU", ...
+    // "0 host, 1 AU, 2 AU, 3 PU, ..."
+    std::string Describe() const;
+};
+
+}  // namespace setmpi

@@ -1,0 +1,167 @@
+#include "dist/remote_walk.h"
+
+#include <algorithm>
+
+#include "common/geometry/primitives.h"
+
+namespace setmpi {
+
+PuSetView::PuSetView(const Scene& scene_, const Aabb& box_, float scale_,
+                     const std::vector<float> positions_[3], std::vector<ExtentPiece> pieces,
+                     std::vector<Aabb> extents_, uint8_t marking, SliceStorage storage_)
+    : scene(scene_),
+      box(box_),
+      scale(scale_),
+      margin(kBrickMarginRel * scale_),
+      extents(std::move(extents_)),
+      storage(storage_),
+      locator(std::move(pieces), box_),
+      marks(scene_, marking) {
+    for (int a = 0; a < 3; ++a) {
+        positions[a] = positions_[a];
+        index[a].Build(positions[a], box.lo[a], box.hi[a], size_t(1) << 20);
+    }
+    const std::vector<size_t> held = storage.SlicesPerAu();
+    for (size_t u = 0; u < held.size(); ++u) {
+        if (held[u] == 0) continue;
+        soleUnit = soleUnit == -1 ? int(u) : -2;
+    }
+    if (soleUnit < 0) soleUnit = -1;
+}
+
+float RemoteWalk::Limit() const {
+    return best_.Valid() ? std::min(tEndSlack_, best_.t + frame_.Tolerance(best_.t)) : tEndSlack_;
+}
+
+bool RemoteWalk::Test(uint32_t id, float tIn, TraceCounters& counters) {
+    const auto at = std::lower_bound(tested_.begin(), tested_.end(), id);
+    if (at != tested_.end() && *at == id) {
+        ++counters.avoided;
+        return false;
+    }
+    tested_.insert(at, id);
+    const PuSetView& v = *view_;
+    // A mark proves a miss for the whole ray (set/marks.cpp), so the mailbox keeps it.
+    if (v.marks.Any() && v.marks.ProvesMiss(id, frame_.o, frame_.d, tIn, v.extents[id], v.scale)) {
+        ++counters.skippedByMarks;
+        return false;
+    }
+    ++counters.attempted;
+    float t;
+    if (!IntersectPrimitive(v.scene, id, ray_, t)) return false;
+    ++counters.testHits;
+    if (Closer(t, int32_t(id), best_)) best_ = Hit{t, int32_t(id)};
+    return true;
+}
+
+bool RemoteWalk::Begin(const PuSetView& view, const Ray& ray, bool anyHit,
+                       TraceCounters& counters) {
+    view_ = &view;
+    ray_ = ray;
+    anyHit_ = anyHit;
+    best_ = Hit{};
+    tested_.clear();
+    cands_.clear();
+    units_.clear();
+    ++counters.rays;
+    if (!BeginSetRay(ray, view.box, view.scale, frame_)) return done_ = true;
+    tEndSlack_ = frame_.tEnd + frame_.Tolerance(frame_.tEnd);
+    if (!frame_.startsOutside) {
+        // The Initial_List, as SetTracer::Trace takes it.
+        const Vec3 s = frame_.o + frame_.tStart * frame_.d;
+        bool stop = false;
+        view.locator.ForEachContaining(s, frame_.Tolerance(frame_.tStart), [&](uint32_t id) {
+            if (!stop && Test(id, frame_.tStart, counters) && anyHit_) stop = true;
+        });
+        if (stop) return done_ = true;
+    }
+    bricks_ = BricksUsable(frame_, view.margin);
+    ta_ = frame_.tStart;
+    // With a hit already in hand one window reaches it; else a first share of the path.
+    tb_ = best_.Valid() ? Limit()
+                        : std::min(tEndSlack_, ta_ + view.firstWindow * (frame_.tEnd - frame_.tStart));
+    return done_ = FindUnits(counters);
+}
+
+bool RemoteWalk::FindUnits(TraceCounters& counters) {
+    const PuSetView& v = *view_;
+    const SliceStorage& storage = v.storage;
+    units_.clear();
+    if (v.soleUnit >= 0) {
+        // The lookups below would name it for every window that moves along an axis with
+        // slices (they always name the slice nearest the window's range), so no lookup.
+        for (int a = 0; a < 3; ++a) {
+            if (frame_.d[a] != 0.0f && !v.positions[a].empty()) {
+                units_.push_back(v.soleUnit);
+                return false;
+            }
+        }
+    } else {
+        // The slices the window's faces can lie on, per axis: those between the positions
+        // the ray passes over from a tolerance before ta to tb (and a little more).
+        const float tFrom = ta_ - frame_.Tolerance(ta_);
+        const float slack = 2.0f * frame_.Tolerance(std::max(std::abs(tFrom), std::abs(tb_)));
+        for (int a = 0; a < 3; ++a) {
+            if (frame_.d[a] == 0.0f || v.positions[a].empty()) continue;
+            const float p0 = frame_.o[a] + tFrom * frame_.d[a], p1 = frame_.o[a] + tb_ * frame_.d[a];
+            const std::vector<float>& pos = v.positions[a];
+            const size_t last = pos.size() - 1;
+            uint64_t unused = 0;
+            const size_t i0 = std::min<size_t>(last, v.index[a].FirstAtOrAbove(pos, std::min(p0, p1) - slack, unused));
+            const size_t i1 = std::min<size_t>(last, v.index[a].FirstAtOrAbove(pos, std::max(p0, p1) + slack, unused));
+            storage.ForEachAu(storage.Global(a, uint32_t(i0)), storage.Global(a, uint32_t(i1)),
+                              [&](int au) { units_.push_back(au); });
+        }
+        std::sort(units_.begin(), units_.end());
+        units_.erase(std::unique(units_.begin(), units_.end()), units_.end());
+    }
+    if (!units_.empty()) return false;
+    // No unit holds a slice this window crosses: nothing to test in it; on to the next.
+    return Advance(counters);
+}
+
+bool RemoteWalk::Advance(TraceCounters& counters) {
+    std::sort(cands_.begin(), cands_.end(), [](const Candidate& p, const Candidate& q) {
+        return p.t != q.t ? p.t < q.t : p.primId < q.primId;
+    });
+    float limit = Limit();
+    for (const Candidate& c : cands_) {
+        if (c.t > limit) break;
+        if (Test(c.primId, c.t, counters)) {
+            if (anyHit_) {
+                cands_.clear();
+                return done_ = true;
+            }
+            limit = Limit();
+        }
+    }
+    cands_.clear();
+    // Every face crossed up to tb has been read: a walk that reached the limit is over.
+    if (tb_ >= limit) return done_ = true;
+    const float width = tb_ - ta_;
+    ta_ = tb_;
+    tb_ = std::min(limit, tb_ + std::max(2.0f * width, frame_.Tolerance(tb_)));
+    return done_ = FindUnits(counters);
+}
+
+Hit TraceWithStores(const PuSetView& view, const std::vector<AuStore>& stores, const Ray& ray,
+                    bool anyHit, TraceCounters& counters) {
+    RemoteWalk walk;
+    if (walk.Begin(view, ray, anyHit, counters)) return walk.Result();
+    std::vector<Candidate> list;
+    AuCounters au;
+    for (;;) {
+        for (int unit : walk.Units()) {
+            list.clear();
+            stores[size_t(unit)].Collect(walk.Frame(), walk.WindowStart(), walk.WindowEnd(),
+                                         walk.Bricks(), list, au);
+            walk.Add(list.data(), list.size());
+        }
+        if (walk.Advance(counters)) break;
+    }
+    counters.steps += au.steps;
+    counters.rejectedByFace += au.rejected;
+    return walk.Result();
+}
+
+}  // namespace setmpi

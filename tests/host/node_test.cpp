@@ -1,0 +1,283 @@
+// The distributed run's protocols (src/host, src/pu, src/au over src/dist/router.cpp) in one
+// process: every rank's Node stepped in turn over queues, for several rank layouts, storage
+// schemes, schedules, batch sizes and rays in flight. The image (bit for bit), the hit map and
+// the ray counts must equal the single-process render with SET; every start ray must come back
+// once; a neighbour-only topology must carry every message between neighbours only.
+#include "host/node.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/factory/accel_factory.h"
+#include "common/util/errors.h"
+#include "host/set_distribution.h"
+#include "dist/hypercube.h"
+#include "support/inproc_transport.h"
+#include "common/render/render.h"
+#include "common/scene/setup.h"
+
+namespace setmpi {
+namespace {
+
+struct Single {
+    FrameBuffers buffers;
+    RenderStats stats;
+};
+
+FrameSpec FrameOf(const Scene& scene, const Options& o) {
+    FrameSpec f;
+    f.width = scene.camera.width;
+    f.height = scene.camera.height;
+    f.corners = o.spd;
+    return f;
+}
+
+Single RenderSingle(const Scene& scene, const Options& o) {
+    const FrameSpec frame = FrameOf(scene, o);
+    StructureFacts facts;
+    const auto accel = MakeAccelerator(scene, o, facts);
+    Single s;
+    s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    std::vector<int> rows;
+    for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
+    Renderer(scene, *accel, o, frame).RenderRows(rows, s.buffers, s.stats, nullptr);
+    return s;
+}
+
+struct Distributed {
+    FrameBuffers buffers;
+    RenderStats stats;  // summed over the PUs
+    uint64_t raysReported = 0, received = 0;
+    uint64_t requests = 0, served = 0;  // <ray, window> requests sent by PUs, served by AUs
+    uint64_t cacheHits = 0, boxRequests = 0;
+    RankLayout layout;
+    std::vector<RouterStats> routers;
+};
+
+Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
+    const FrameSpec frame = FrameOf(scene, o);
+    Distributed d;
+    d.layout = RankLayout::Make(np, o.dist);
+    d.buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    testutil::InProcNetwork net(np);
+    std::vector<std::unique_ptr<testutil::InProcTransport>> transports;
+    std::vector<std::unique_ptr<Router>> routers;
+    std::vector<SetDistribution> parts;
+    std::vector<RankRoles> roles;
+    for (int r = 0; r < np; ++r) {
+        transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
+        routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
+        parts.push_back(DistributeSet(scene, o, int(d.layout.aus.size())));
+    }
+    for (int r = 0; r < np; ++r) {
+        roles.push_back(MakeRankRoles(*routers[size_t(r)], d.layout, o, scene, frame, parts[size_t(r)],
+                                      r == 0 ? &d.buffers : nullptr, nullptr));
+    }
+    if (o.dist.cacheCells > 0) {
+        std::vector<UnitLayout> layouts;
+        for (int au : d.layout.aus) layouts.push_back(UnpackLayout(PackLayout(LayoutOf(*roles[size_t(au)].store))));
+        for (auto& rr : roles) {
+            if (rr.pu) rr.pu->SetUnitLayouts(layouts);
+        }
+    }
+    // Step every node in turn until all have stopped; a protocol that stalls fails, not hangs.
+    for (size_t idle = 0, round = 0;; ++round) {
+        bool did = false, all = true;
+        for (auto& rr : roles) {
+            did |= rr.node->Step();
+            all &= rr.node->Stopped();
+        }
+        if (all) break;
+        idle = did ? 0 : idle + 1;
+        if (idle > 1000 || round > 50'000'000) {
+            ADD_FAILURE() << "the protocol stalled; the host waits for: " << roles[0].node->WaitingFor();
+            break;
+        }
+    }
+    for (auto& rr : roles) {
+        if (rr.pu) {
+            d.stats += rr.pu->Stats();
+            d.requests += rr.pu->Counters().requests;
+            d.cacheHits += rr.pu->Counters().cacheHits;
+            d.boxRequests += rr.pu->Counters().boxRequests;
+        }
+        if (rr.au) d.served += rr.au->Counters().store.requests;
+    }
+    d.raysReported = roles[0].host->RaysReported();
+    d.received = roles[0].host->Received();
+    for (auto& r : routers) d.routers.push_back(r->Stats());
+    return d;
+}
+
+void ExpectSame(const Single& s, const Distributed& d) {
+    const size_t n = s.buffers.ids.size();
+    ASSERT_EQ(d.buffers.ids.size(), n);
+    EXPECT_EQ(d.received, n);
+    size_t bad = 0;
+    for (size_t k = 0; k < n; ++k) {
+        const bool same = s.buffers.ids[k] == d.buffers.ids[k] &&
+                          std::memcmp(&s.buffers.t[k], &d.buffers.t[k], sizeof(float)) == 0 &&
+                          std::memcmp(&s.buffers.cosine[k], &d.buffers.cosine[k], sizeof(float)) == 0 &&
+                          std::memcmp(&s.buffers.color[k], &d.buffers.color[k], sizeof(Vec3)) == 0;
+        if (!same && bad++ < 3) {
+            ADD_FAILURE() << "grid point " << k << ": id " << s.buffers.ids[k] << " vs " << d.buffers.ids[k]
+                          << ", colour " << s.buffers.color[k].x << " vs " << d.buffers.color[k].x;
+        }
+    }
+    EXPECT_EQ(bad, 0u);
+    // The ray counts of interface.md's "rays" section.
+    EXPECT_EQ(d.stats.eye.rays, s.stats.eye.rays);
+    EXPECT_EQ(d.stats.shadow.rays, s.stats.shadow.rays);
+    EXPECT_EQ(d.stats.secondary.rays, s.stats.secondary.rays);
+    EXPECT_EQ(d.stats.primaryHit, s.stats.primaryHit);
+    EXPECT_EQ(d.stats.shadowBlocked, s.stats.shadowBlocked);
+    EXPECT_EQ(d.stats.secondaryHit, s.stats.secondaryHit);
+    EXPECT_EQ(d.stats.reflected, s.stats.reflected);
+    EXPECT_EQ(d.stats.refracted, s.stats.refracted);
+    EXPECT_EQ(d.raysReported, s.stats.Total().rays);
+    // Every request sent was served once, and the AUs did take part.
+    EXPECT_EQ(d.requests, d.served);
+    EXPECT_GT(d.served, 0u);
+}
+
+Scene LoadVendored(const std::string& name, Options& o) {
+    o.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/" + name;
+    return PrepareScene(o).scene;
+}
+
+struct Case {
+    std::string name;
+    int np;
+    void (*set)(Options&);
+};
+
+const Case kCases[] = {
+    {"np2 merged", 2, [](Options& o) { o.dist.roles = Roles::kMerged; }},
+    {"np4 split", 4, [](Options&) {}},
+    {"np8 split interleaved k3", 8,
+     [](Options& o) { o.dist.aus = 3; o.dist.storage = StorageScheme::kInterleaved; o.dist.k = 3; }},
+    {"np8 merged round-robin batch 1", 8,
+     [](Options& o) { o.dist.roles = Roles::kMerged; o.dist.schedule = Schedule::kRoundRobin; o.dist.batch = 1; }},
+    {"np8 split controller rank, 1 ray in flight", 8,
+     [](Options& o) { o.dist.controller = Controller::kRank; o.dist.inFlight = 1; }},
+    {"np8 split cache 64", 8, [](Options& o) { o.dist.aus = 3; o.dist.cacheCells = 64; }},
+    {"np4 merged cache 100000 interleaved", 4,
+     [](Options& o) { o.dist.roles = Roles::kMerged; o.dist.cacheCells = 100000; o.dist.storage = StorageScheme::kInterleaved; }},
+    {"np16 split au 3 interleaved k2 controller host full", 16,
+     [](Options& o) {
+         o.dist.aus = 4; o.dist.storage = StorageScheme::kInterleaved; o.dist.k = 2;
+         o.dist.controller = Controller::kHost; o.dist.topology = Topology::kFull;
+     }},
+};
+
+TEST(Node, DistributedEqualsSingleProcess) {
+    for (const char* sceneName : {"mount_1.nff", "gears_1.nff", "balls_1.nff"}) {
+        Options base;
+        base.spd = true;
+        base.quiet = true;
+        const Scene scene = LoadVendored(sceneName, base);
+        // A small corner grid: the SPD procedure's conventions at 24 x 24.
+        Scene small = scene;
+        small.camera.width = small.camera.height = 24;
+        const Single single = RenderSingle(small, base);
+        for (const Case& c : kCases) {
+            SCOPED_TRACE(std::string(sceneName) + ": " + c.name);
+            Options o = base;
+            c.set(o);
+            const Distributed d = RenderDistributed(small, o, c.np);
+            ExpectSame(single, d);
+            if (o.dist.cacheCells > 0) {
+                // The cache is used: boxes were asked for, and some found again.
+                EXPECT_GT(d.boxRequests, 0u);
+                EXPECT_GT(d.cacheHits, 0u);
+            }
+            if (::testing::Test::HasFailure()) return;
+        }
+    }
+}
+
+TEST(Node, HypercubeCarriesMessagesBetweenNeighboursOnly) {
+    Options o;
+    o.spd = true;
+    o.quiet = true;
+    Scene scene = LoadVendored("tetra_1.nff", o);
+    scene.camera.width = scene.camera.height = 16;
+    const Distributed d = RenderDistributed(scene, o, 8);
+    uint64_t multiHop = 0;
+    for (int r = 0; r < 8; ++r) {
+        const RouterStats& s = d.routers[size_t(r)];
+        for (int to = 0; to < 8; ++to) {
+            if (s.toRank[size_t(to)].messages > 0) {
+                EXPECT_EQ(Distance(r, to), 1) << r << " -> " << to;
+            }
+        }
+        for (size_t h = 2; h < s.hopHistogram.size(); ++h) multiHop += s.hopHistogram[h];
+    }
+    EXPECT_GT(multiHop, 0u);  // some traffic crossed the cube (PU 3 -> host 0 is two hops)
+    // With the emulation off, messages go straight to their rank.
+    o.dist.topology = Topology::kFull;
+    const Distributed f = RenderDistributed(scene, o, 8);
+    for (const RouterStats& s : f.routers) EXPECT_EQ(s.forwards, 0u);
+}
+
+TEST(RankLayout, RefusesWhatCannotWork) {
+    DistributedOptions o;
+    EXPECT_THROW(RankLayout::Make(6, o), UsageError);  // not a power of two
+    EXPECT_THROW(RankLayout::Make(2, o), UsageError);  // split needs host, PU, AU
+    o.aus = 3;
+    EXPECT_THROW(RankLayout::Make(4, o), UsageError);  // no PU left
+    o.aus = 2;
+    const RankLayout l = RankLayout::Make(4, o);
+    EXPECT_EQ(l.aus.size(), 2u);
+    EXPECT_EQ(l.pus.size(), 1u);
+    o = DistributedOptions{};
+    o.roles = Roles::kMerged;
+    EXPECT_EQ(RankLayout::Make(2, o).pus.size(), 2u);
+    o.controller = Controller::kRank;
+    EXPECT_THROW(RankLayout::Make(8, o), UsageError);
+}
+
+}  // namespace
+}  // namespace setmpi
+
+namespace setmpi {
+namespace {
+
+// The host's end-of-run bookkeeping: a start ray that comes back twice, or one never handed
+// out, is an error, not a silent overwrite.
+TEST(HostRole, RefusesDuplicatedAndUnknownResults) {
+    testutil::InProcNetwork net(4);
+    testutil::InProcTransport t0(net, 0), t3(net, 3);
+    Router host(t0, Topology::kFull), pu(t3, Topology::kFull);
+    Options o;
+    const RankLayout layout = RankLayout::Make(4, o.dist);
+    FrameBuffers buffers;
+    buffers.Resize(4, 4);
+    HostRole role(host, layout, o, buffers, nullptr);
+    // PU 3 asks for work and gets some.
+    pu.Send(0, kMsgWorkRequest, 8, 0, nullptr, 0);
+    std::vector<char> m;
+    ASSERT_TRUE(host.Receive(m));
+    role.OnWorkRequest(m);
+    ASSERT_TRUE(pu.Receive(m));
+    const WorkRange got = ItemsOf<WorkRange>(m)[0];
+    ASSERT_GT(got.count, 0u);
+    PointResult r;
+    r.k = got.first;
+    pu.Send(0, kMsgResults, 0, 1, &r, sizeof r);
+    ASSERT_TRUE(host.Receive(m));
+    role.OnResults(m);
+    EXPECT_EQ(role.Received(), 1u);
+    EXPECT_THROW(role.OnResults(m), RuntimeFailure);  // the same start ray again
+    r.k = 15;                                           // never handed out
+    pu.Send(0, kMsgResults, 0, 1, &r, sizeof r);
+    ASSERT_TRUE(host.Receive(m));
+    EXPECT_THROW(role.OnResults(m), RuntimeFailure);
+}
+
+}  // namespace
+}  // namespace setmpi
