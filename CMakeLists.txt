@@ -95,7 +95,7 @@ target_link_libraries(set_mpi PRIVATE set_roles MPI::MPI_CXX)
 set_target_properties(set_mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # An independent double-precision tracer of the SPD ray counts, its own code with nothing from
-# src/common, to check ours against (scripts/spd-reference, docs/spd-conventions.md).
+# src/common, to check ours against (scripts/check/spd-reference, docs/spd-conventions.md).
 add_executable(spd_reference ${CMAKE_SOURCE_DIR}/tools/spd_reference/spd_reference.cpp)
 target_link_libraries(spd_reference PRIVATE set_flags)
 set_target_properties(spd_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

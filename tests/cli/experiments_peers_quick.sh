@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
-# scripts/experiments peers --quick (issue 6, section 5) as a smoke test where Debian's
+# scripts/experiments/experiments peers --quick (issue 6, section 5) as a smoke test where Debian's
 # libembree-dev is installed (skipped elsewhere: the default build never needs Embree). It
 # builds set_peers in a folder of the build tree (-DSET_WITH_EMBREE=ON; incremental after the
 # first run), traces tetra and balls at 128x128 with every tracer, and checks the report: a rate
 # for every tracer and scene, and SET identical to brute force on every ray brute force traced.
 source "$(dirname "$0")/lib.bash"
 [[ -f /usr/include/embree3/rtcore.h ]] || { echo "SKIP: libembree-dev not installed (Embree 3 headers)"; exit 77; }
-python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/requirements-plots.txt)"; exit 77; }
+python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/lib/requirements-plots.txt)"; exit 77; }
 [[ -d $SRC/../shared/scenes/spd ]] || { echo "SKIP: $SRC/../shared/scenes/spd not found"; exit 77; }
 BUILD=$(cd "$(dirname "$SET_MPI")" && pwd)/peers-build
 
-expect_exit 0 "experiments peers --quick" -- python3 "$SRC/scripts/experiments" peers --quick -- --build-dir "$BUILD"
+expect_exit 0 "experiments peers --quick" -- python3 "$SRC/scripts/experiments/experiments" peers --quick -- --build-dir "$BUILD"
 python3 - "$BUILD/peers-quick/peers.md" <<'PY' && pass "peers.md: every tracer's rate, SET exact against brute force" || fail "peers.md"
 import re, sys
 t = open(sys.argv[1]).read()

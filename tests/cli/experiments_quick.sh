@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
-# scripts/experiments (issue 6, sections 2-4) as a smoke test: `scaling --quick` and
+# scripts/experiments/experiments (issue 6, sections 2-4) as a smoke test: `scaling --quick` and
 # `load --quick` (2 scenes at 128x128, np up to 8) write their CSV, PNG plots and Markdown
 # report, and every mpirun run is bit-identical to the one-process run; `tables --quick` runs
 # every part of the dissertation's tables (two or three configurations each, once) and writes
 # tables.md; `report` writes README.md over them. About 60 s.
 source "$(dirname "$0")/lib.bash"
 command -v mpirun >/dev/null || { echo "SKIP: mpirun not found"; exit 77; }
-python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/requirements-plots.txt)"; exit 77; }
+python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/lib/requirements-plots.txt)"; exit 77; }
 [[ -d $SRC/../shared/scenes/spd ]] || { echo "SKIP: $SRC/../shared/scenes/spd not found"; exit 77; }
 export SETMPI_BUILD=$(cd "$(dirname "$SET_MPI")" && pwd)  # the binary under test, and its exr_equal
 
-expect_exit 0 "experiments scaling --quick" -- python3 "$SRC/scripts/experiments" scaling --quick --out-dir "$WORK/x"
-expect_exit 0 "experiments load --quick" -- python3 "$SRC/scripts/experiments" load --quick --out-dir "$WORK/x"
-expect_exit 0 "experiments tables --quick" -- python3 "$SRC/scripts/experiments" tables --quick --out-dir "$WORK/x"
+expect_exit 0 "experiments scaling --quick" -- python3 "$SRC/scripts/experiments/experiments" scaling --quick --out-dir "$WORK/x"
+expect_exit 0 "experiments load --quick" -- python3 "$SRC/scripts/experiments/experiments" load --quick --out-dir "$WORK/x"
+expect_exit 0 "experiments tables --quick" -- python3 "$SRC/scripts/experiments/experiments" tables --quick --out-dir "$WORK/x"
 
 for f in scaling.csv scaling.md scaling-summary.png scaling-balls.png scaling-mount.png \
          load.csv load.md load-balls.png load-balls-requests.png load-tree.png load-tree-requests.png; do
@@ -58,7 +58,7 @@ assert "its counts are equal to numpy's" in t, "set_mpi's cubical tests = the ra
 PY
 # the report over what the quick parts left: every part that ran, its plots and readings, and
 # the one that did not (peers, which needs Embree) named as not run
-expect_exit 0 "experiments report" -- python3 "$SRC/scripts/experiments" report --out-dir "$WORK/x"
+expect_exit 0 "experiments report" -- python3 "$SRC/scripts/experiments/experiments" report --out-dir "$WORK/x"
 python3 - "$WORK/x/README.md" <<'PY' && pass "README.md: the parts, plots, readings, what was not run" || fail "README.md"
 import os, re, sys
 t = open(sys.argv[1]).read()

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# scripts/gen-scenes (issue 6, section 1): the dissertation's scenes load in set_mpi with the
+# scripts/experiments/gen-scenes (issue 6, section 1): the dissertation's scenes load in set_mpi with the
 # triangle and sphere counts they must have, at 256 x 160; EC-300 shows what EC-384 shows (only
 # hidden triangles left out); --check passes, and --check-only catches a vertex off the sphere.
 source "$(dirname "$0")/lib.bash"
-gen() { python3 "$SRC/scripts/gen-scenes" --out scenes "$@"; }
+gen() { python3 "$SRC/scripts/experiments/gen-scenes" --out scenes "$@"; }
 expect_exit 0 "gen-scenes --check" -- gen --check
 grep -q "^all checks passed (13 files" out.txt && pass "--check: all passed" || fail "--check output: $(tail -3 out.txt)"
 grep -q "^ok: ec-384: all 1152 vertices on the sphere" out.txt && pass "--check verifies the vertices" \

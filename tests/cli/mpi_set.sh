@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # PARALLEL_SET over mpirun (issue 5): bit-identical pixels, identical hit map and identical
 # "rays" statistics against the single-process run, for a subset of the matrix that
-# scripts/mpi-matrix runs in full: merged np 2, split np 4 and 8, both storage schemes, both
+# scripts/check/mpi-matrix runs in full: merged np 2, split np 4 and 8, both storage schemes, both
 # schedules, the object controller on the host and on its own rank, batch 1, shared memory
 # and TCP. Then the end-of-run checks and the statistics' mpi section.
 source "$(dirname "$0")/lib.bash"

@@ -7,7 +7,7 @@
 # scene translated by 1e6 and scaled by 1e-3 at load.
 source "$(dirname "$0")/lib.bash"
 python3 -c "import numpy" 2>/dev/null ||
-    { echo "SKIP: numpy missing (python3 -m pip install -r scripts/requirements.txt)"; exit 77; }
+    { echo "SKIP: numpy missing (python3 -m pip install -r scripts/lib/requirements.txt)"; exit 77; }
 view='v
 from 0 0 0.5
 at 0 0 -1

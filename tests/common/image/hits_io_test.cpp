@@ -1,4 +1,4 @@
-// Tests of src/common/image/hits_io.cpp, and of scripts/diff-hits when python3 with numpy is there.
+// Tests of src/common/image/hits_io.cpp, and of scripts/check/diff-hits when python3 with numpy is there.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -159,13 +159,13 @@ TEST_F(HitsTest, FailedWriteThrowsAndLeavesNothing) {
     EXPECT_EQ(FilesInDir(), 0);
 }
 
-// scripts/diff-hits needs python3 with numpy (scripts/requirements.txt); skipped without them.
+// scripts/check/diff-hits needs python3 with numpy (scripts/lib/requirements.txt); skipped without them.
 int RunShell(const std::string& command) {
     const int status = std::system((command + " >/dev/null 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string DiffHits() { return std::string("python3 ") + SET_SOURCE_DIR + "/scripts/diff-hits"; }
+std::string DiffHits() { return std::string("python3 ") + SET_SOURCE_DIR + "/scripts/check/diff-hits"; }
 
 TEST_F(HitsScriptTest, ExitCodes) {
     if (RunShell("python3 -c 'import numpy'") != 0) GTEST_SKIP() << "python3 with numpy not found";

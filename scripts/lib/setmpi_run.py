@@ -1,0 +1,78 @@
+"""Shared helpers of the benchmark scripts (bench-mpi, bench-startup, mpi-matrix, ...): running set_mpi
+alone or under mpirun, reading its statistics, describing the machine."""
+import datetime
+import json
+import os
+import platform
+import subprocess
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# SETMPI_BUILD: another build folder (for example a copy kept while the sources change)
+BUILD = os.environ.get("SETMPI_BUILD", os.path.join(ROOT, "build"))
+BINARY = os.path.join(BUILD, "set_mpi")
+EXR_EQUAL = os.path.join(BUILD, "exr_equal")
+SHARED = os.path.join(ROOT, "..", "shared")
+
+
+# Open MPI's shared-memory transport named: ob1 named spares trying the cm PML at start-up
+# (docs/bench-startup-mpirun.md).
+SHARED_MEMORY = [("pml", "ob1"), ("btl", "self,vader")]
+
+
+def mpirun(np, mca=None):
+    """The mpirun prefix for np ranks on this machine (oversubscribed; root allowed)."""
+    env = os.environ.copy()
+    if os.geteuid() == 0:
+        env["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
+        env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
+    cmd = ["mpirun", "--oversubscribe", "-np", str(np)]
+    if mca:
+        for key, value in mca:
+            cmd += ["--mca", key, value]
+    return cmd, env
+
+
+def run(cmd, stats_path, timeout, env=None):
+    """Runs cmd; returns (statistics dict with "wall_s" added, None) or (None, error text)."""
+    t0 = time.time()
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+    except subprocess.TimeoutExpired:
+        return None, f"over {timeout:g} s"
+    wall = time.time() - t0
+    if proc.returncode != 0:
+        lines = [l for l in proc.stderr.strip().splitlines() if l.strip()]
+        return None, (lines[-1] if lines else f"exit {proc.returncode}")
+    with open(stats_path) as f:
+        stats = json.load(f)
+    stats["wall_s"] = wall
+    return stats, None
+
+
+def wall_time(cmd, env=None):
+    """The wall seconds of a command that must succeed, its output discarded."""
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def exr_equal(a, b):
+    return subprocess.run([EXR_EQUAL, a, b], capture_output=True).returncode == 0
+
+
+def machine():
+    model = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{os.cpu_count()} cores ({model}), {platform.system()} {platform.release()}"
+
+
+def today():
+    return datetime.date.today().isoformat()
