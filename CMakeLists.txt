@@ -12,7 +12,7 @@ endif()
 option(SET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SET_BUILD_TESTS "Build the unit and MPI tests" ON)
 option(SET_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
-option(SET_WITH_EMBREE "Build set_peers, the comparison against Embree 3 (tools/peers)" OFF)
+option(SET_WITH_EMBREE "Build set_peers, the comparison against Embree 3 (tools/peers), where Embree 3 is found" ON)
 option(SET_NATIVE "Compile for the build machine's CPU (-march=native; off: a binary for any x86-64)" ON)
 
 find_package(MPI REQUIRED COMPONENTS CXX)
@@ -100,10 +100,16 @@ add_executable(spd_reference ${CMAKE_SOURCE_DIR}/tools/spd_reference/spd_referen
 target_link_libraries(spd_reference PRIVATE set_flags)
 set_target_properties(spd_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-# The peer comparison against Embree 3 (issue 6, section 5): only with -DSET_WITH_EMBREE=ON, so
-# the default build never needs Embree.
+# The peer comparison against Embree 3 (issue 6, section 5): built whenever Debian's
+# libembree-dev (Embree 3) is found, so its smoke test needs no second tree; -DSET_WITH_EMBREE=OFF
+# leaves it out. The rest of the build never needs Embree.
 if(SET_WITH_EMBREE)
-  add_subdirectory(tools/peers)
+  find_package(embree 3 CONFIG QUIET)
+  if(embree_FOUND)
+    add_subdirectory(tools/peers)
+  else()
+    message(STATUS "Embree 3 not found: set_peers (tools/peers) is not built")
+  endif()
 endif()
 
 if(SET_FUZZ)
