@@ -1,4 +1,4 @@
-"""The report of scripts/experiments/experiments (issue 6, section 6): docs/experiments/README.md, written
+"""The report of scripts/experiments/experiments (issue 6, section 6): docs/results/experiments/README.md, written
 from what the parts left in the folder, so a reader can follow every experiment without running
 anything: what was run (each part's command, machine and date, from its own report's header),
 the plots, and what they show (each part's "Reading", taken over as the part wrote it).

@@ -10,7 +10,7 @@ traced (eye + shadow): the dissertation's 50,509 rays for EC-24 at 256 x 160 = 4
 eye plus shadow rays, so we run `--mode shade` (Theorem 4 alone: `--mode primary`, nearest hits).
 
 usage: scripts/experiments/experiments tables [--quick] [--only t1,t23,t4,t56,t7,t8,t9,t10,th4,th1]
-                                  [--repeat 3] [--out-dir docs/experiments]
+                                  [--repeat 3] [--out-dir docs/results/experiments]
   --quick  a smoke check: two or three configurations of every part, each run once (seconds);
            it writes tables.md like a full run, so give it another --out-dir
 needs: build/set_mpi, numpy (scripts/lib/requirements.txt), /work/shared/scenes/spd for Theorem 4

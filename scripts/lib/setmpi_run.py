@@ -16,7 +16,7 @@ SHARED = os.path.join(ROOT, "..", "shared")
 
 
 # Open MPI's shared-memory transport named: ob1 named spares trying the cm PML at start-up
-# (docs/bench-startup-mpirun.md).
+# (docs/results/bench-startup-mpirun.md).
 SHARED_MEMORY = [("pml", "ob1"), ("btl", "self,vader")]
 
 

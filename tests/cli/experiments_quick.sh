@@ -6,7 +6,7 @@
 # tables.md; `report` writes README.md over them. About 60 s.
 source "$(dirname "$0")/lib.bash"
 command -v mpirun >/dev/null || { echo "SKIP: mpirun not found"; exit 77; }
-python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/lib/requirements-plots.txt)"; exit 77; }
+python3 -c "import matplotlib" 2>/dev/null || { echo "SKIP: python3 has no matplotlib (scripts/lib/requirements.txt)"; exit 77; }
 [[ -d $SRC/../shared/scenes/spd ]] || { echo "SKIP: $SRC/../shared/scenes/spd not found"; exit 77; }
 export SETMPI_BUILD=$(cd "$(dirname "$SET_MPI")" && pwd)  # the binary under test, and its exr_equal
 

@@ -43,7 +43,7 @@ finish() {
 }
 
 # --mca pml ob1: the PML Open MPI picks here anyway, named so that it does not try cm first
-# (0.2 s a job: docs/bench-startup-mpirun.md).
+# (0.2 s a job: docs/results/bench-startup-mpirun.md).
 mpirun_cmd() {
     if [[ $(id -u) -eq 0 ]]; then
         export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
