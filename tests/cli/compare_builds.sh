@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# scripts/check/compare-builds --quick: a build against itself is identical (exit 0), and
+# against the same build with other options (a wrapper that moves the camera) it reports the
+# differences and exits 1.
+source "$(dirname "$0")/lib.bash"
+[[ -d $SRC/../shared/scenes/spd ]] || { echo "SKIP: $SRC/../shared/scenes/spd not found"; exit 77; }
+compare() { python3 "$SRC/scripts/check/compare-builds" "$@" --quick --scenes tetra; }
+
+expect_exit 0 "a build against itself" -- compare "$SET_MPI" "$SET_MPI" --out "$WORK/same.md"
+grep -q "3 of 3 runs identical" "$WORK/same.md" && pass "report: 3 of 3 identical" || fail "report: $(tail -3 "$WORK/same.md")"
+grep -q "^Machine: .*; date 20" "$WORK/same.md" && pass "report names the machine and date" || fail "no machine line"
+
+printf '#!/bin/bash\nexec "%s" "$@" --from 0,0,5\n' "$SET_MPI" > "$WORK/moved.sh"
+chmod +x "$WORK/moved.sh"
+expect_exit 1 "a build against a moved camera" -- compare "$SET_MPI" "$WORK/moved.sh"
+grep -q "| differ | differ | differ: primary_hit" out.txt && pass "pixels, hit map and rays reported as differing" \
+    || fail "differences not reported: $(grep tetra out.txt | head -3)"
+finish
