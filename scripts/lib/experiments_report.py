@@ -6,7 +6,7 @@ the plots, and what they show (each part's "Reading", taken over as the part wro
 `scripts/experiments/experiments all` runs the parts one after another and then writes this report;
 `scripts/experiments/experiments report` writes it again from the parts' reports in the folder.
 """
-import datetime
+import results_header
 import os
 import re
 
@@ -40,7 +40,7 @@ def _header_facts(head):
     keep = []
     for line in head.splitlines():
         stripped = line.strip().lstrip("-").strip()
-        if re.match(r"(Command|Commands|Machine|Date)\b", stripped):
+        if re.match(r"(Command|Commands|Machine|Binary|Date|Runs)\b", stripped):
             keep.append("- " + stripped.rstrip(" \\"))
     return keep
 
@@ -72,9 +72,9 @@ def _readings(sections):
 def write_report(folder, commands):
     """Writes folder/README.md from the parts' reports found there; returns its path.
     `commands` maps a part's file to the command line that made it (for parts run now)."""
-    lines = ["# Experiments: the report", "",
-             f"Written by `scripts/experiments/experiments all` (or `scripts/experiments/experiments report` from the parts "
-             f"already in this folder) on {datetime.date.today()}. Each section below is one part "
+    lines = [results_header.header("Experiments: the report").rstrip("\n"), "",
+             "Written by `scripts/experiments/experiments all` (or `scripts/experiments/experiments report` from the parts "
+             "already in this folder). Each section below is one part "
              "of `scripts/experiments/experiments`; its full report, with every table, is the linked file. "
              "Every run of every part was checked bit for bit against the one-process run "
              "(pixels, hit map, `rays` statistics) where the part runs set_mpi distributed.", ""]

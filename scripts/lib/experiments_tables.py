@@ -24,6 +24,7 @@ import sys
 import tempfile
 import time
 
+import results_header
 import setmpi_run as sr
 
 # The dissertation's numbers, as read from the OCR text (/work/shared/docs/set-dissertation.txt).
@@ -1003,13 +1004,9 @@ def tables(a):
             print(title, flush=True)
             out, rows = run(r, a.quick)
             body += (theorem1_out(rows) if key == "th1" else out) + reading(rows)
-    # Paths inside the project as the reader would type them, from its root.
-    argv = " ".join(shlex.quote(os.path.relpath(x, sr.ROOT) if os.path.isabs(x) and x.startswith(sr.ROOT) else x)
-                    for x in sys.argv[1:])
-    lines = ["# The dissertation's Tables 1-10 and Theorems 1 and 4, rerun", "",
-             f"Command: `scripts/experiments/experiments {argv}`  ",
-             f"Machine: {sr.machine()}, build `{sr.BUILD}`  ",
-             f"Date: {sr.today()}; {r.n} runs of set_mpi in {time.time() - started:.0f} s (each configuration "
+    lines = [results_header.header("The dissertation's Tables 1-10 and Theorems 1 and 4, rerun",
+                                   binary=sr.BINARY).rstrip("\n"), "",
+             f"Runs: {r.n} of set_mpi in {time.time() - started:.0f} s (each configuration "
              f"{a.repeat} times, Theorem 4's once: the counts are deterministic, the time is the smallest "
              "`time.trace_s`)." + (" **--quick: a smoke check of the script, not results.**" if a.quick else ""),
              "",

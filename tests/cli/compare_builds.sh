@@ -8,7 +8,9 @@ compare() { python3 "$SRC/scripts/check/compare-builds" "$@" --quick --scenes te
 
 expect_exit 0 "a build against itself" -- compare "$SET_MPI" "$SET_MPI" --out "$WORK/same.md"
 grep -q "3 of 3 runs identical" "$WORK/same.md" && pass "report: 3 of 3 identical" || fail "report: $(tail -3 "$WORK/same.md")"
-grep -q "^Machine: .*; date 20" "$WORK/same.md" && pass "report names the machine and date" || fail "no machine line"
+grep -q "^Machine: .* cores" "$WORK/same.md" && grep -q "^Date: 20" "$WORK/same.md" &&
+    grep -q "^Command: \`scripts/check/compare-builds " "$WORK/same.md" &&
+    pass "report names the command, the machine and the date" || fail "no command, machine or date line"
 
 printf '#!/bin/bash\nexec "%s" "$@" --from 0,0,5\n' "$SET_MPI" > "$WORK/moved.sh"
 chmod +x "$WORK/moved.sh"
