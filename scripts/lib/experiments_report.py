@@ -40,7 +40,7 @@ def _header_facts(head):
     keep = []
     for line in head.splitlines():
         stripped = line.strip().lstrip("-").strip()
-        if re.match(r"(Command|Commands|Machine|Binary|Date|Runs)\b", stripped):
+        if re.match(r"(Command|Commands|Machine|Binary|Tool|Date|Runs)\b", stripped):
             keep.append("- " + stripped.rstrip(" \\"))
     return keep
 
