@@ -184,9 +184,10 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     // the rest of the rank's CPU time went to waiting (polling and sleeping).
     double busyCpu = 0;
     auto lastActivity = Clock::now();
-    // --backoff: the default 30 to 300 us took the least CPU at about the wall time of 1 to
-    // 200 us on the workloads (docs/bench-mpi-backoff.md); the first sleeps after a
-    // step of work are where a waiting rank spends its CPU, longer ones cost wall time.
+    // --backoff: the default 50 to 500 us (DistributedOptions) took the least CPU at about the
+    // wall time of shorter sleeps once the PUs prefetched (docs/bench-mpi-backoff.md); the first
+    // sleeps after a step of work are where a waiting rank spends its CPU, longer ones cost
+    // wall time.
     const std::chrono::microseconds kMinBackoff(options.dist.backoffMinUs),
         kMaxBackoff(options.dist.backoffMaxUs);
     std::chrono::microseconds backoff = kMinBackoff;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 namespace setmpi {
 
@@ -20,6 +21,17 @@ inline int CubeDimension(int n) {
 inline int NextHop(int at, int to) {
     const unsigned diff = unsigned(at ^ to);
     return at ^ int(diff & (~diff + 1u));
+}
+
+// The ranks a message from `from` to `to` passes through on its e-cube route, in order,
+// neither end included: a rank waiting on `from` may be held up by any of them.
+inline std::vector<int> EcubeVia(int from, int to) {
+    std::vector<int> via;
+    for (int at = from; at != to;) {
+        at = NextHop(at, to);
+        if (at != to) via.push_back(at);
+    }
+    return via;
 }
 
 inline int Distance(int a, int b) { return __builtin_popcount(unsigned(a ^ b)); }

@@ -107,4 +107,26 @@ std::string RankLayout::Describe() const {
     return s;
 }
 
+std::string RankLayout::DescribeSenders(const std::vector<int>& senders, int receiver,
+                                        Topology topology) const {
+    std::string s;
+    auto add = [&](int r) {
+        s += std::to_string(r);
+        s += " (";
+        s += RoleName(r);
+        s += ')';
+    };
+    for (int r : senders) {
+        if (!s.empty()) s += ", ";
+        add(r);
+        if (topology != Topology::kHypercube) continue;
+        const std::vector<int> via = EcubeVia(r, receiver);
+        for (size_t i = 0; i < via.size(); ++i) {
+            s += i == 0 ? " via " : " then ";
+            add(via[i]);
+        }
+    }
+    return s;
+}
+
 }  // namespace setmpi

@@ -26,6 +26,11 @@ struct RankLayout {
     std::string RoleName(int rank) const;  // "host", "PU", "AU", "PU+AU", "host+PU+AU", ...
     // "0 host, 1 AU, 2 AU, 3 PU, ..."
     std::string Describe() const;
+    // The ranks `senders` that `receiver` waits on, with the ranks their messages pass through
+    // on the way (the e-cube route with Topology::kHypercube), so a watchdog names every rank
+    // that may have stopped: "1 (AU) via 3 (PU), 2 (AU)".
+    std::string DescribeSenders(const std::vector<int>& senders, int receiver,
+                                Topology topology) const;
 };
 
 }  // namespace setmpi

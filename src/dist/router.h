@@ -34,6 +34,7 @@ public:
     Router(Transport& transport, Topology topology);
     int Rank() const { return rank_; }
     int Size() const { return size_; }
+    Topology GetTopology() const { return topology_; }
     // Sends a message from this rank to `dst` (this rank too: then it is handed over locally).
     void Send(int dst, uint16_t type, uint32_t aux, uint32_t count, const void* items,
               size_t itemBytes, const void* tail = nullptr, size_t tailBytes = 0);

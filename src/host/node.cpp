@@ -3,16 +3,6 @@
 #include <stdexcept>
 
 namespace setmpi {
-namespace {
-
-std::string RankList(const RankLayout& layout, const std::vector<int>& ranks) {
-    std::string s;
-    for (int r : ranks) s += (s.empty() ? "" : ", ") + std::to_string(r) + " (" + layout.RoleName(r) + ")";
-    return s;
-}
-
-}  // namespace
-
 void Node::Dispatch(std::vector<char> m) {
     const MsgHeader& h = HeaderOf(m);
     auto need = [&](bool role, const char* what) {
@@ -61,11 +51,13 @@ bool Node::Step() {
 std::string Node::WaitingFor() const {
     if (stopped_) return "";
     if (pu_ && pu_->WaitingForLists()) {
-        return "object lists from " + RankList(layout_, pu_->AusOwing());
+        return "object lists from " +
+               layout_.DescribeSenders(pu_->AusOwing(), router_.Rank(), router_.GetTopology());
     }
     if (host_ && !host_->Done()) {
         const std::vector<int> owing = host_->PusOwing();
-        if (!owing.empty()) return "results from " + RankList(layout_, owing);
+        if (!owing.empty()) return "results from " +
+                                     layout_.DescribeSenders(owing, router_.Rank(), router_.GetTopology());
     }
     return "";
 }

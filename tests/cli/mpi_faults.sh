@@ -29,4 +29,6 @@ faulty() {  # WHAT PATTERN... -- options: runs np 8, checks exit, time, output
 faulty "PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --fault kill:3:5
 faulty "AU killed" "rank 1 .*(signal 9|Killed)" "1 AU" -- --fault kill:1:2
 faulty "AU hangs" "watchdog" "1 \(AU\)" -- --fault hang:1:3 --timeout 3
+# A PU that forwards hangs: rank 7 waits on AU 1, whose lists come through 3 (e-cube 1, 3, 7).
+faulty "forwarding PU hangs" "watchdog" "1 \(AU\) via 3 \(PU\)" -- --fault hang:3:20 --timeout 5
 finish
