@@ -86,12 +86,31 @@ file(GLOB SET_ROLE_SOURCES CONFIGURE_DEPENDS
 add_library(set_roles STATIC ${SET_ROLE_SOURCES})
 target_link_libraries(set_roles PUBLIC set_dist)
 
+# The command line (src/app/options.*) and each layer's settings made from it: no MPI, so the
+# unit tests link it.
+add_library(set_options STATIC
+  ${CMAKE_SOURCE_DIR}/src/app/options.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/settings.cpp)
+target_link_libraries(set_options PUBLIC set_common)
+
+# A rank's role map and its step (src/app/rank_roles.*, node.*): every role, over a Transport,
+# so one-process tests run whole distributed renders.
+add_library(set_node STATIC
+  ${CMAKE_SOURCE_DIR}/src/app/node.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/rank_roles.cpp)
+target_link_libraries(set_node PUBLIC set_roles set_options)
+
 # The program, with the only code that calls MPI (src/comm).
 file(GLOB SET_APP_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/app/*.cpp
   ${CMAKE_SOURCE_DIR}/src/comm/*.cpp)
+list(REMOVE_ITEM SET_APP_SOURCES
+  ${CMAKE_SOURCE_DIR}/src/app/options.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/settings.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/node.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/rank_roles.cpp)
 add_executable(set_mpi ${SET_APP_SOURCES})
-target_link_libraries(set_mpi PRIVATE set_roles MPI::MPI_CXX)
+target_link_libraries(set_mpi PRIVATE set_node MPI::MPI_CXX)
 set_target_properties(set_mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # An independent double-precision tracer of the SPD ray counts, its own code with nothing from

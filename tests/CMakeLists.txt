@@ -1,19 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Unit tests: link the core only, run without mpirun.
+# Unit tests: link everything but MPI (src/comm and the program), run without mpirun.
 # The tests mirror src/ (tests/common/set/tracer_test.cpp tests src/common/set/tracer.cpp);
 # tests/support holds the random scenes, rays and fixtures they share.
 file(GLOB_RECURSE SET_UNIT_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/dist/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/pu/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/au/*.cpp)
 add_executable(unit_tests ${SET_UNIT_TEST_SOURCES})
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(unit_tests PRIVATE set_roles GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE set_node GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE
   SET_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SET_BINARY_DIR="${CMAKE_BINARY_DIR}")

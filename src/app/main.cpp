@@ -11,7 +11,7 @@
 #include "comm/mpi_session.h"
 #include "common/util/errors.h"
 #include "common/util/interrupt.h"
-#include "common/options.h"
+#include "app/options.h"
 
 namespace {
 

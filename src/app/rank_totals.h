@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "au/au_role.h"
-#include "common/options.h"
+#include "app/options.h"
 #include "pu/pu_role.h"
 #include "dist/rank_layout.h"
 #include "common/render/render.h"

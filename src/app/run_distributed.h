@@ -8,7 +8,7 @@
 
 #include "comm/mpi_session.h"
 #include "common/image/exr_io.h"
-#include "common/options.h"
+#include "app/options.h"
 #include "common/render/render.h"
 #include "common/report/run_report.h"
 #include "common/scene/setup.h"

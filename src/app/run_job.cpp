@@ -14,7 +14,8 @@
 #include "common/util/errors.h"
 #include "common/image/exr_io.h"
 #include "common/image/image_error.h"
-#include "host/host_output.h"
+#include "app/host_output.h"
+#include "app/settings.h"
 #include "common/render/render.h"
 #include "common/report/run_report.h"
 #include "common/scene/setup.h"
@@ -39,7 +40,7 @@ void CheckMemory(const Options& options, const Scene& scene, const FrameSpec& fr
     const double grid = double(frame.GridWidth()) * double(frame.GridHeight());
     const double frameBytes = grid * (sizeof(int32_t) + 2 * sizeof(float) + sizeof(Vec3)) +
                               double(frame.width) * frame.height * (4 * sizeof(float) + 3);
-    const double accelBytes = double(EstimateAcceleratorBytes(scene, options));
+    const double accelBytes = double(EstimateAcceleratorBytes(scene, AccelSettingsOf(options)));
     const double mailbox = double(scene.NumPrims()) * sizeof(uint32_t) * options.threads;
     const double need = accelBytes + frameBytes + mailbox;
     if (need > double(options.maxMemoryBytes)) {
@@ -98,7 +99,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const bool isHost = mpi.Rank() == 0;
     mpi.SetRole(mpi.Size() == 1 ? "host+PU+AU" : (isHost ? "host" : "PU"));
 
-    PreparedScene prepared = PrepareScene(options);
+    PreparedScene prepared = PrepareScene(SceneSettingsOf(options));
     const Scene& scene = prepared.scene;
     if (isHost && !options.quiet) {
         for (const auto& w : prepared.warnings) {
@@ -140,7 +141,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     }
 
     const auto tBuild = Clock::now();
-    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, options, report.structure);
+    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, AccelSettingsOf(options), report.structure);
     const double accelSeconds = Since(tBuild);
 
     if (options.tracePixel) {
@@ -154,7 +155,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
                              std::to_string(frame.GridHeight()) + " ray grid");
         }
         // The grid's rays as a render makes them.
-        const Renderer renderer(scene, *accel, options, frame);
+        const Renderer renderer(scene, *accel, RenderSettingsOf(options), frame);
         const Ray ray = renderer.GridRay(px, py);
         std::string log;
         TraceContext ctx(scene.NumPrims());
@@ -210,7 +211,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     RenderStats stats;
     const auto tTrace = Clock::now();
     {
-        Renderer renderer(scene, *accel, options, frame);
+        Renderer renderer(scene, *accel, RenderSettingsOf(options), frame);
         ProgressBar progress(rows.size(), showProgress, "tracing");
         const bool complete = renderer.RenderRows(rows, buffers, stats, &progress);
         progress.Finish();

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "comm/mpi_session.h"
-#include "common/options.h"
+#include "app/options.h"
 
 namespace setmpi {
 

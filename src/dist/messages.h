@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "au/au_store.h"
+#include "common/set/face_block.h"
 
 namespace setmpi {
 
@@ -49,6 +49,12 @@ struct ListRequest {
     uint32_t flags = 0;  // kRequestBricks
 };
 constexpr uint32_t kRequestBricks = 1;
+
+// An object whose extent face the ray crosses at t: the items after a reply's entries.
+struct Candidate {
+    uint32_t primId = 0;
+    float t = 0;
+};
 
 struct ReplyEntry {
     uint32_t ticket = 0;

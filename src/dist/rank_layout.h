@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "common/options.h"
+#include "dist/dist_settings.h"
 
 namespace setmpi {
 

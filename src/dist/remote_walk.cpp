@@ -144,8 +144,8 @@ bool RemoteWalk::Advance(TraceCounters& counters) {
     return done_ = FindUnits(counters);
 }
 
-Hit TraceWithStores(const PuSetView& view, const std::vector<AuStore>& stores, const Ray& ray,
-                    bool anyHit, TraceCounters& counters) {
+Hit TraceWithStores(const PuSetView& view, const std::vector<const FaceSource*>& stores,
+                    const Ray& ray, bool anyHit, TraceCounters& counters) {
     RemoteWalk walk;
     if (walk.Begin(view, ray, anyHit, counters)) return walk.Result();
     std::vector<Candidate> list;
@@ -153,7 +153,7 @@ Hit TraceWithStores(const PuSetView& view, const std::vector<AuStore>& stores, c
     for (;;) {
         for (int unit : walk.Units()) {
             list.clear();
-            stores[size_t(unit)].Collect(walk.Frame(), walk.WindowStart(), walk.WindowEnd(),
+            stores[size_t(unit)]->Collect(walk.Frame(), walk.WindowStart(), walk.WindowEnd(),
                                          walk.Bricks(), list, au);
             walk.Add(list.data(), list.size());
         }

@@ -18,12 +18,13 @@
 #include <vector>
 
 #include "common/accel/accel.h"
-#include "au/au_store.h"
 #include "common/set/extent_locator.h"
 #include "common/geometry/scene.h"
+#include "common/set/extent_pieces.h"
 #include "common/set/marks.h"
 #include "common/set/ray_frame.h"
 #include "common/set/structure.h"
+#include "dist/face_query.h"
 #include "dist/slice_storage.h"
 
 namespace setmpi {
@@ -93,7 +94,7 @@ private:
 
 // Traces a ray through units held in this process (tests, and a rank that is both PU and
 // AU): the reference the message-passing walk must equal.
-Hit TraceWithStores(const PuSetView& view, const std::vector<AuStore>& stores, const Ray& ray,
-                    bool anyHit, TraceCounters& counters);
+Hit TraceWithStores(const PuSetView& view, const std::vector<const FaceSource*>& stores,
+                    const Ray& ray, bool anyHit, TraceCounters& counters);
 
 }  // namespace setmpi

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "dist/messages.h"
-#include "common/options.h"
+#include "dist/dist_settings.h"
 #include "dist/transport.h"
 
 namespace setmpi {

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-namespace setmpi {
+#include "dist/dist_settings.h"
 
-enum class StorageScheme { kConsecutive, kInterleaved };
+namespace setmpi {
 
 class SliceStorage {
 public:

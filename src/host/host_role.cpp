@@ -6,14 +6,14 @@
 
 namespace setmpi {
 
-HostRole::HostRole(Router& router, const RankLayout& layout, const Options& options,
+HostRole::HostRole(Router& router, const RankLayout& layout, const RoleSettings& options,
                    FrameBuffers& buffers, ProgressBar* progress)
     : router_(router), layout_(layout), options_(options), buffers_(buffers), progress_(progress) {
     total_ = uint32_t(size_t(buffers.gridWidth) * size_t(buffers.gridHeight));
     seen_.assign(total_, 0);
     owner_.assign(total_, 0);
     outstanding_.assign(size_t(layout.size), 0);
-    if (options.aovCost) buffers.firstAu.assign(total_, -1);
+    if (options.render.aovCost) buffers.firstAu.assign(total_, -1);
 }
 
 void HostRole::Give(int pu, uint32_t n) {

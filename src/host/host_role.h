@@ -7,17 +7,17 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/options.h"
 #include "common/util/progress.h"
 #include "dist/rank_layout.h"
 #include "common/render/render.h"
+#include "dist/dist_settings.h"
 #include "dist/router.h"
 
 namespace setmpi {
 
 class HostRole {
 public:
-    HostRole(Router& router, const RankLayout& layout, const Options& options,
+    HostRole(Router& router, const RankLayout& layout, const RoleSettings& options,
              FrameBuffers& buffers, ProgressBar* progress);
     void OnWorkRequest(const std::vector<char>& message);
     // Throws RuntimeFailure on a start ray that comes back twice or was never handed out.
@@ -35,7 +35,7 @@ private:
 
     Router& router_;
     const RankLayout& layout_;
-    const Options& options_;
+    const RoleSettings options_;
     FrameBuffers& buffers_;
     ProgressBar* progress_;
     uint32_t total_ = 0, next_ = 0;

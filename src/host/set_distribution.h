@@ -1,19 +1,17 @@
 // The host's preprocessing for a distributed run (dissertation 8.3.1): SET is built once, on
 // the host, and cut into what every PU needs (the slice positions, the extents: PuSetView)
 // and what each AU holds (the extent faces on its share of the slices, by the storage scheme).
-// Under MPI the host sends these parts out (src/app); in one process a test uses them as they are.
+// Under MPI the host sends these parts out (src/app); in one process a test uses them as they
+// are. Each rank makes its roles from them (app/rank_roles.h).
 #pragma once
 
 #include <memory>
 #include <vector>
 
 #include "common/factory/accel_factory.h"
-#include "au/au_role.h"
-#include "host/host_role.h"
-#include "host/node.h"
-#include "pu/pu_role.h"
-#include "dist/rank_layout.h"
 #include "common/set/bricks.h"
+#include "common/set/set_options.h"
+#include "dist/dist_settings.h"
 #include "dist/remote_walk.h"
 #include "dist/slice_storage.h"
 
@@ -33,22 +31,9 @@ struct SetDistribution {
     double buildSeconds = 0;
 };
 
-// Builds SET for `scene` and cuts it for `nAus` units.
-SetDistribution DistributeSet(const Scene& scene, const Options& options, int nAus);
-
-// What one rank runs, made from its parts of the distribution.
-struct RankRoles {
-    std::unique_ptr<AuStore> store;
-    std::unique_ptr<PuSetView> view;
-    std::unique_ptr<AuRole> au;
-    std::unique_ptr<PuRole> pu;
-    std::unique_ptr<HostRole> host;
-    std::unique_ptr<Node> node;
-};
-
-// `hostBuffers` and `progress` are used on the host only.
-RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options& options,
-                        const Scene& scene, const FrameSpec& frame, SetDistribution& parts,
-                        FrameBuffers* hostBuffers, ProgressBar* progress);
+// Builds SET for `scene` (with the brick walk, whatever `set` names) and cuts it for `nAus`
+// units by the storage scheme of `dist`.
+SetDistribution DistributeSet(const Scene& scene, const SetOptions& set,
+                              const DistributedOptions& dist, int nAus);
 
 }  // namespace setmpi

@@ -4,7 +4,7 @@
 
 namespace setmpi {
 
-UnitLayout LayoutOf(const AuStore& store) {
+UnitLayout LayoutOf(const FaceSource& store) {
     UnitLayout l;
     const BrickIndex& b = store.Bricks();
     l.grids.coarse = b.coarse;

@@ -11,8 +11,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "au/au_store.h"
 #include "common/set/bricks.h"
+#include "dist/face_query.h"
 
 namespace setmpi {
 
@@ -24,7 +24,7 @@ struct UnitLayout {
     Aabb faceBox;
 };
 
-UnitLayout LayoutOf(const AuStore& store);
+UnitLayout LayoutOf(const FaceSource& store);
 std::vector<char> PackLayout(const UnitLayout& layout);
 UnitLayout UnpackLayout(const std::vector<char>& bytes);
 

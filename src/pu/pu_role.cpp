@@ -61,9 +61,9 @@ struct PuRole::Tree {
     std::vector<int> walkedHere;
 };
 
-PuRole::PuRole(Router& router, const RankLayout& layout, const Options& options,
+PuRole::PuRole(Router& router, const RankLayout& layout, const RoleSettings& options,
                const Scene& scene, const FrameSpec& frame, const PuSetView& view,
-               const AuStore* localStore)
+               const FaceSource* localStore)
     : router_(router),
       layout_(layout),
       options_(options),
@@ -74,7 +74,7 @@ PuRole::PuRole(Router& router, const RankLayout& layout, const Options& options,
       localAu_(layout.auIndex[size_t(router.Rank())]),
       cache_(size_t(options.dist.cacheCells)) {
     accel_ = std::make_unique<PuAccelerator>(*this);
-    renderer_ = std::make_unique<Renderer>(scene, *accel_, options, frame);
+    renderer_ = std::make_unique<Renderer>(scene, *accel_, options.render, frame);
     buffers_.Resize(frame.GridWidth(), frame.GridHeight());
     outbox_.resize(layout.aus.size());
     boxOutbox_.resize(layout.aus.size());

@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "common/accel/accel.h"
-#include "au/au_store.h"
-#include "common/options.h"
 #include "pu/cell_cache.h"
 #include "pu/fiber.h"
+#include "dist/dist_settings.h"
+#include "dist/face_query.h"
 #include "dist/rank_layout.h"
 #include "common/render/render.h"
 #include "dist/router.h"
@@ -38,9 +38,9 @@ struct PuCounters {
 
 class PuRole {
 public:
-    PuRole(Router& router, const RankLayout& layout, const Options& options,
+    PuRole(Router& router, const RankLayout& layout, const RoleSettings& options,
            const Scene& scene, const FrameSpec& frame, const PuSetView& view,
-           const AuStore* localStore);
+           const FaceSource* localStore);
     ~PuRole();
 
     void OnWork(const std::vector<char>& message);
@@ -81,11 +81,11 @@ private:
 
     Router& router_;
     const RankLayout& layout_;
-    const Options& options_;
+    const RoleSettings options_;
     const Scene& scene_;
     FrameSpec frame_;
     const PuSetView& view_;
-    const AuStore* localStore_;
+    const FaceSource* localStore_;  // this rank's own AU's store (merged roles)
     int localAu_ = -1;
     std::unique_ptr<Accelerator> accel_;
     std::unique_ptr<Renderer> renderer_;

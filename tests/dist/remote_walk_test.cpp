@@ -14,8 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "au/au_store.h"
 #include "common/accel/classical.h"
 #include "support/random_scenes.h"
+#include "common/set/extent_pieces.h"
 #include "common/set/marks.h"
 #include "support/set_test_rays.h"
 #include "common/set/tracer.h"
@@ -68,12 +70,16 @@ void ExpectDistributedMatches(const Scene& scene, const std::vector<Ray>& rays, 
         const std::vector<float> positions[3] = {set.Positions(0), set.Positions(1), set.Positions(2)};
         PuSetView view(scene, set.Box(), set.Scale(), positions, pieces, set.Extents(),
                        marking, storage);
-        for (const AuStore& s : stores) view.unitBoxes.push_back(s.FaceBox());
+        std::vector<const FaceSource*> sources;
+        for (const AuStore& s : stores) {
+            view.unitBoxes.push_back(s.FaceBox());
+            sources.push_back(&s);
+        }
         std::vector<Hit> hits;
         TraceCounters counters;
         for (size_t i = 0; i < rays.size(); ++i) {
-            hits.push_back(TraceWithStores(view, stores, rays[i], false, counters));
-            const bool any = TraceWithStores(view, stores, rays[i], true, counters).Valid();
+            hits.push_back(TraceWithStores(view, sources, rays[i], false, counters));
+            const bool any = TraceWithStores(view, sources, rays[i], true, counters).Valid();
             ASSERT_EQ(any, bool(occluded[i])) << DescribeRay(rays[i]);
         }
         EXPECT_EQ(CompareHits(rays, expected, hits), "");

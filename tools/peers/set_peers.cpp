@@ -32,7 +32,6 @@
 #include "common/factory/accel_factory.h"
 #include "common/render/camera.h"
 #include "common/util/errors.h"
-#include "common/options.h"
 #include "common/geometry/primitives.h"
 #include "common/scene/setup.h"
 #include "set_git_commit.h"
@@ -461,11 +460,10 @@ int Run(int argc, char** argv) {
          << ",\"scenes\":[";
 
     for (size_t si = 0; si < po.scenes.size(); ++si) {
-        Options options;
+        SceneSettings options;
         options.scenePath = po.scenes[si];
         options.width = po.width;
         options.height = po.height;
-        options.quiet = true;
         const PreparedScene prepared = PrepareScene(options);
         const Scene& scene = prepared.scene;
         const Camera camera(scene.camera, scene.origin);
@@ -493,8 +491,8 @@ int Run(int argc, char** argv) {
         auto runOurs = [&](const char* name, AccelKind kind, int runs, double maxSeconds) {
             TracerResult r;
             r.name = name;
-            Options o = options;
-            o.accel = kind;
+            AccelSettings o;
+            o.kind = kind;
             StructureFacts facts;
             const auto t0 = Clock::now();
             const std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, o, facts);

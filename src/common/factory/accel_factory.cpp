@@ -6,41 +6,14 @@
 #include "common/set/tracer.h"
 
 namespace setmpi {
-SetOptions ToSetOptions(const Options& o) {
-    SetOptions so;
-    so.sizing = o.cellSizing;
-    so.walk = o.setWalk;
-    so.brickGrid = o.brickGrid;
-    so.marking = o.marking;
-    so.blankBypass = o.blankBypass;
-    so.packets = o.packets;
-    so.emptySkip = o.columnSkip;
-    if (o.cellsX > 0) {
-        so.cellsU = o.cellsX;
-        so.cellsV = o.cellsY;
-    }
-    return so;
-}
 
-namespace {
-
-OctreeOptions ToOctreeOptions(const Options& o) {
-    OctreeOptions oo;
-    oo.maxHeight = o.octreeHeight;
-    oo.bucketSize = o.octreeBucket;
-    oo.minVoxelFraction = float(o.octreeMinVoxel);
-    return oo;
-}
-
-}  // namespace
-
-std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& options,
+std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const AccelSettings& settings,
                                              StructureFacts& facts) {
-    switch (options.accel) {
+    switch (settings.kind) {
         case AccelKind::kClassical:
             return std::make_unique<Classical>(scene);
         case AccelKind::kOctree: {
-            auto octree = std::make_unique<Octree>(scene, ToOctreeOptions(options));
+            auto octree = std::make_unique<Octree>(scene, settings.octree);
             const OctreeStats& st = octree->Stats();
             facts.extra = {{"octree_nodes", st.nodes},
                            {"octree_leaves", st.leaves},
@@ -50,7 +23,7 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& 
             return octree;
         }
         case AccelKind::kSet: {
-            auto set = std::make_unique<SetTracer>(scene, ToSetOptions(options));
+            auto set = std::make_unique<SetTracer>(scene, settings.set);
             const SetStats& st = set->Structure().Stats();
             for (int a = 0; a < 3; ++a) facts.slices[a] = st.slices[a];
             facts.duplicatesRemoved = st.duplicatesRemoved;
@@ -67,12 +40,12 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& 
     return nullptr;
 }
 
-size_t EstimateAcceleratorBytes(const Scene& scene, const Options& options) {
-    switch (options.accel) {
+size_t EstimateAcceleratorBytes(const Scene& scene, const AccelSettings& settings) {
+    switch (settings.kind) {
         case AccelKind::kClassical: return scene.NumPrims() * sizeof(uint32_t);
         case AccelKind::kOctree:
-            return EstimateOctreeBytes(scene, ToOctreeOptions(options), options.maxMemoryBytes);
-        case AccelKind::kSet: return EstimateSetBytes(scene, ToSetOptions(options));
+            return EstimateOctreeBytes(scene, settings.octree, settings.maxMemoryBytes);
+        case AccelKind::kSet: return EstimateSetBytes(scene, settings.set);
     }
     return 0;
 }

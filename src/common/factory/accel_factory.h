@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "common/accel/accel.h"
-#include "common/options.h"
+#include "common/factory/accel_settings.h"
 #include "common/geometry/scene.h"
 #include "common/set/structure.h"
 
@@ -24,14 +24,11 @@ struct StructureFacts {
     std::vector<std::pair<std::string, uint64_t>> extra;
 };
 
-// The SET options the command line asks for.
-SetOptions ToSetOptions(const Options& options);
-
-std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const Options& options,
+std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const AccelSettings& settings,
                                              StructureFacts& facts);
 
 // Bytes the accelerator is expected to need (an upper-ish estimate).
-size_t EstimateAcceleratorBytes(const Scene& scene, const Options& options);
+size_t EstimateAcceleratorBytes(const Scene& scene, const AccelSettings& settings);
 
 // Bytes of the scene arrays themselves.
 size_t SceneBytes(const Scene& scene);

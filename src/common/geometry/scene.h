@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/geometry/geometry.h"
+#include "common/geometry/build_options.h"
 #include "common/geometry/scene_desc.h"
 
 namespace setmpi {
@@ -62,9 +63,6 @@ struct Light {
     bool hasColor = false;  // given in the file (else the SPD share of intensity applies)
 };
 
-// Options that change which faces are hits.
-enum class TwoSided { kNone, kPatches, kAll };
-
 struct Scene {
     std::string path;
     DVec3 origin{0.0};  // world = origin + local; the centre of the scene box, in double
@@ -90,10 +88,6 @@ struct Scene {
 
     size_t NumPrims() const { return prims.size(); }
     size_t CountKind(PrimKind k) const;
-};
-
-struct BuildOptions {
-    TwoSided twoSided = TwoSided::kNone;
 };
 
 // Converts a parsed scene to the tracers' form. Coordinates are rebased on the centre of the

@@ -44,7 +44,7 @@ void FrameBuffers::Resize(int w, int h) {
     cost.assign(n, Vec3(0.0f));
 }
 
-Renderer::Renderer(const Scene& scene, const Accelerator& accel, const Options& options,
+Renderer::Renderer(const Scene& scene, const Accelerator& accel, const RenderSettings& options,
                    const FrameSpec& frame)
     : scene_(scene),
       accel_(accel),

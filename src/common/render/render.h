@@ -7,7 +7,7 @@
 
 #include "common/accel/accel.h"
 #include "common/render/camera.h"
-#include "common/options.h"
+#include "common/render/render_settings.h"
 #include "common/util/progress.h"
 #include "common/geometry/scene.h"
 
@@ -57,7 +57,7 @@ public:
     static constexpr int kTileSide = 4;
     // Shading casts the shadow rays of this many lights at a time.
     static constexpr size_t kLightBatch = 8;
-    Renderer(const Scene& scene, const Accelerator& accel, const Options& options,
+    Renderer(const Scene& scene, const Accelerator& accel, const RenderSettings& options,
              const FrameSpec& frame);
     // Traces the given grid rows into `buffers` with options.threads threads. Stops early
     // (leaving rows untouched) when interrupted; returns false then.
@@ -172,7 +172,7 @@ private:
 
     const Scene& scene_;
     const Accelerator& accel_;
-    const Options& options_;
+    const RenderSettings options_;
     FrameSpec frame_;
     Camera camera_;
     std::vector<Vec3> lightIntensity_;

@@ -10,7 +10,7 @@
 
 #include "common/factory/accel_factory.h"
 #include "common/image/image_error.h"
-#include "common/options.h"
+#include "app/options.h"
 #include "common/render/render.h"
 #include "common/geometry/scene.h"
 

@@ -46,7 +46,7 @@ void DefaultCamera(SceneDesc& desc) {
 
 }  // namespace
 
-void ApplyViewOptions(const Options& options, SceneDesc& desc) {
+void ApplyViewOptions(const SceneSettings& options, SceneDesc& desc) {
     if (!desc.hasView) DefaultCamera(desc);
     CameraDesc& c = desc.camera;
     if (options.from) c.from = *options.from;
@@ -76,7 +76,7 @@ void ApplyViewOptions(const Options& options, SceneDesc& desc) {
     }
 }
 
-PreparedScene PrepareScene(const Options& options) {
+PreparedScene PrepareScene(const SceneSettings& options) {
     PreparedScene out;
     auto t0 = std::chrono::steady_clock::now();
     out.desc = LoadScene(options.scenePath);

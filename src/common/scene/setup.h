@@ -1,11 +1,11 @@
-// From a command line to a scene ready to trace: load the file, apply the camera and light
+// From the scene settings to a scene ready to trace: load the file, apply the camera and light
 // overrides, give OBJ meshes a camera and a light, check the view, build the float scene.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "common/options.h"
+#include "common/scene/scene_settings.h"
 #include "common/geometry/scene.h"
 #include "common/geometry/scene_desc.h"
 
@@ -20,8 +20,8 @@ struct PreparedScene {
 };
 
 // Applies overrides and defaults to a loaded scene; throws UsageError for an impossible view.
-void ApplyViewOptions(const Options& options, SceneDesc& desc);
+void ApplyViewOptions(const SceneSettings& options, SceneDesc& desc);
 
-PreparedScene PrepareScene(const Options& options);
+PreparedScene PrepareScene(const SceneSettings& options);
 
 }  // namespace setmpi

@@ -14,31 +14,12 @@
 #include <vector>
 
 #include "common/geometry/geometry.h"
+#include "common/set/face_block.h"
+#include "common/set/extent_pieces.h"
 #include "common/set/marks.h"
 #include "common/set/structure.h"
 
 namespace setmpi {
-
-// The face of one extent perpendicular to an axis, on the slice at `pos`, in that slice's
-// (u, v) axes.
-struct FaceRecord {
-    float pos = 0;
-    float u0 = 0, u1 = 0, v0 = 0, v1 = 0;
-    uint32_t primId = 0;
-};
-
-// Up to four face records of one list, by field, so a walk tests the four at once (SSE). A
-// list's last block is padded with lanes that no ray crosses: pos NaN (every comparison of
-// its crossing t fails) and an empty rectangle.
-constexpr int kBlockLanes = 4;
-struct alignas(16) FaceBlock {
-    float pos[kBlockLanes], u0[kBlockLanes], u1[kBlockLanes], v0[kBlockLanes], v1[kBlockLanes];
-    uint32_t primId[kBlockLanes];
-    bool Real(int lane) const { return pos[lane] == pos[lane]; }  // not padding (NaN)
-    FaceRecord Record(int lane) const {
-        return FaceRecord{pos[lane], u0[lane], u1[lane], v0[lane], v1[lane], primId[lane]};
-    }
-};
 
 // A uniform 3-D grid of boxes.
 struct BoxGrid {
@@ -52,9 +33,6 @@ struct BoxGrid {
         CellGrid::Range(lo, hi, this->lo[a], invSize[a], n[a], i0, i1);
     }
 };
-
-// The kinds of face, kind = 2 * axis + (upper face ? 1 : 0).
-constexpr int kFaceKinds = 6;
 
 struct BrickIndex {
     BoxGrid coarse;

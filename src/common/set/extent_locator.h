@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/geometry/geometry.h"
+#include "common/set/extent_pieces.h"
 #include "common/set/marks.h"
 #include "common/set/structure.h"
 

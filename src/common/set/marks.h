@@ -35,21 +35,6 @@ constexpr uint8_t kMarkAll = kMarkSphere | kMarkPlane | kMarkNew;
 bool ParseMarking(const std::string& text, uint8_t& marking);
 std::string MarkingName(uint8_t marking);
 
-// One box of an object's extent: the whole cubical extent, or with the new marking one of the
-// pieces a planar primitive passes through. Every point of the object lies in one of its
-// pieces, and every float hit point of it too (the pieces are inflated like the extents).
-struct ExtentPiece {
-    uint32_t id = 0;
-    Aabb box;
-};
-
-// The pieces of every inserted object of `set`: its extent, or with `newMarking` for planar
-// primitives the bounds of the primitive clipped to each box of a split of its extent into
-// up to 3 x 3 x 3 boxes (the dissertation's parallelepipeds between slices, 7.16, with the
-// split chosen per object so their number stays bounded), inflated like the extents.
-class SetStructure;
-std::vector<ExtentPiece> ExtentPieces(const SetStructure& set, bool newMarking);
-
 class SetMarks {
 public:
     SetMarks() = default;

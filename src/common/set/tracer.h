@@ -8,6 +8,7 @@
 #include "common/accel/accel.h"
 #include "common/set/extent_locator.h"
 #include "common/set/bricks.h"
+#include "common/set/extent_pieces.h"
 #include "common/set/marks.h"
 #include "common/set/ray_frame.h"
 #include "common/set/structure.h"

@@ -7,6 +7,7 @@
 
 #include "common/geometry/primitives.h"
 #include "support/random_scenes.h"
+#include "common/set/extent_pieces.h"
 #include "common/set/marks.h"
 #include "common/set/tracer.h"
 

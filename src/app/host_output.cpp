@@ -1,4 +1,4 @@
-#include "host_output.h"
+#include "app/host_output.h"
 
 #include <algorithm>
 #include <chrono>

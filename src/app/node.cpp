@@ -1,4 +1,4 @@
-#include "host/node.h"
+#include "app/node.h"
 
 #include <stdexcept>
 

@@ -3,7 +3,7 @@
 // schemes, schedules, batch sizes and rays in flight. The image (bit for bit), the hit map and
 // the ray counts must equal the single-process render with SET; every start ray must come back
 // once; a neighbour-only topology must carry every message between neighbours only.
-#include "host/node.h"
+#include "app/node.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +14,8 @@
 
 #include "common/factory/accel_factory.h"
 #include "common/util/errors.h"
+#include "app/rank_roles.h"
+#include "app/settings.h"
 #include "host/set_distribution.h"
 #include "dist/hypercube.h"
 #include "support/inproc_transport.h"
@@ -39,12 +41,12 @@ FrameSpec FrameOf(const Scene& scene, const Options& o) {
 Single RenderSingle(const Scene& scene, const Options& o) {
     const FrameSpec frame = FrameOf(scene, o);
     StructureFacts facts;
-    const auto accel = MakeAccelerator(scene, o, facts);
+    const auto accel = MakeAccelerator(scene, AccelSettingsOf(o), facts);
     Single s;
     s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
     std::vector<int> rows;
     for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
-    Renderer(scene, *accel, o, frame).RenderRows(rows, s.buffers, s.stats, nullptr);
+    Renderer(scene, *accel, RenderSettingsOf(o), frame).RenderRows(rows, s.buffers, s.stats, nullptr);
     return s;
 }
 
@@ -71,7 +73,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     for (int r = 0; r < np; ++r) {
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
-        parts.push_back(DistributeSet(scene, o, int(d.layout.aus.size())));
+        parts.push_back(DistributeSet(scene, SetOptionsOf(o), o.dist, int(d.layout.aus.size())));
     }
     for (int r = 0; r < np; ++r) {
         roles.push_back(MakeRankRoles(*routers[size_t(r)], d.layout, o, scene, frame, parts[size_t(r)],
@@ -146,7 +148,7 @@ void ExpectSame(const Single& s, const Distributed& d) {
 
 Scene LoadVendored(const std::string& name, Options& o) {
     o.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/" + name;
-    return PrepareScene(o).scene;
+    return PrepareScene(SceneSettingsOf(o)).scene;
 }
 
 struct Case {
@@ -257,7 +259,7 @@ TEST(HostRole, RefusesDuplicatedAndUnknownResults) {
     const RankLayout layout = RankLayout::Make(4, o.dist);
     FrameBuffers buffers;
     buffers.Resize(4, 4);
-    HostRole role(host, layout, o, buffers, nullptr);
+    HostRole role(host, layout, RoleSettingsOf(o), buffers, nullptr);
     // PU 3 asks for work and gets some.
     pu.Send(0, kMsgWorkRequest, 8, 0, nullptr, 0);
     std::vector<char> m;

@@ -1,7 +1,8 @@
 // One rank of the distributed run: the roles it plays (host, PU, AU, object controller) over
 // its Router. A step receives every message that has arrived and hands each to its role
-// ("receive, decode, handle"), then lets each role work. The same loop runs under MPI
-// (src/app) and, over queues, inside a unit test.
+// ("receive, decode, handle"), then lets each role work. Every rank runs one, whatever its
+// roles, so it lives with the program: the same step runs under MPI (app/rank_loop.h) and,
+// over queues, inside a unit test.
 #pragma once
 
 #include <string>

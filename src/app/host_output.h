@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "common/options.h"
+#include "app/options.h"
 #include "common/render/render.h"
 #include "common/report/run_report.h"
 

@@ -1,4 +1,4 @@
-#include "common/options.h"
+#include "app/options.h"
 
 #include <unistd.h>
 

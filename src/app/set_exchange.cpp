@@ -1,0 +1,104 @@
+#include "app/set_exchange.h"
+
+#include <vector>
+
+#include "app/settings.h"
+#include "comm/mpi_session.h"
+#include "common/util/byte_pack.h"
+#include "pu/cell_cache.h"
+
+namespace setmpi {
+namespace {
+
+// The host's structure, cut: the part every rank gets, and each AU's faces.
+std::vector<char> PackCommon(const SetDistribution& d) {
+    BytePacker p;
+    p.Put(d.box);
+    p.Put(d.scale);
+    for (int a = 0; a < 3; ++a) p.PutVector(d.positions[a]);
+    p.PutVector(d.pieces);
+    p.PutVector(d.extents);
+    p.PutVector(d.unitBoxes);
+    p.Put(d.facts.slices);
+    p.Put(d.facts.duplicatesRemoved);
+    p.Put(d.facts.cells);
+    p.Put(d.facts.emptyCells);
+    p.Put(uint64_t(d.structureBytes));
+    p.Put(d.buildSeconds);
+    return p.bytes;
+}
+
+void UnpackCommon(const std::vector<char>& bytes, const DistributedOptions& dist, int nAus,
+                  SetDistribution& d) {
+    ByteReader r(bytes);
+    d.box = r.Get<Aabb>();
+    d.scale = r.Get<float>();
+    for (int a = 0; a < 3; ++a) d.positions[a] = r.GetVector<float>();
+    d.pieces = r.GetVector<ExtentPiece>();
+    d.extents = r.GetVector<Aabb>();
+    d.unitBoxes = r.GetVector<Aabb>();
+    r.GetArray(d.facts.slices, 3);
+    d.facts.duplicatesRemoved = r.Get<uint64_t>();
+    d.facts.cells = r.Get<uint64_t>();
+    d.facts.emptyCells = r.Get<uint64_t>();
+    d.structureBytes = size_t(r.Get<uint64_t>());
+    d.buildSeconds = r.Get<double>();
+    const size_t counts[3] = {d.positions[0].size(), d.positions[1].size(), d.positions[2].size()};
+    d.storage = SliceStorage(dist.storage, dist.k, nAus, counts);
+    d.facesPerAu.assign(size_t(nAus), {});
+}
+
+}  // namespace
+
+SetDistribution ShareStructure(const Scene& scene, const Options& options,
+                               const RankLayout& layout, int rank) {
+    const bool isHost = rank == 0;
+    const int size = layout.size, nAus = int(layout.aus.size());
+    SetDistribution parts;
+    std::vector<char> common;
+    std::vector<std::vector<char>> faceParts;
+    if (isHost) {
+        parts = DistributeSet(scene, SetOptionsOf(options), options.dist, nAus);
+        common = PackCommon(parts);
+        faceParts.resize(size_t(size));
+        for (int unit = 0; unit < nAus; ++unit) {
+            BytePacker p;
+            p.PutVector(parts.facesPerAu[size_t(unit)]);
+            faceParts[size_t(layout.aus[size_t(unit)])] = std::move(p.bytes);
+        }
+    }
+    BroadcastBytes(common, 0);
+    std::vector<char> myFaces = ScatterBytes(faceParts, 0);
+    faceParts.clear();
+    if (!isHost) UnpackCommon(common, options.dist, nAus, parts);
+    common.clear();
+    if (layout.auIndex[size_t(rank)] >= 0) {
+        ByteReader r(myFaces);
+        parts.facesPerAu[size_t(layout.auIndex[size_t(rank)])] = r.GetVector<BrickFace>();
+    }
+    if (isHost) {
+        // The host keeps only what its own roles need.
+        for (int unit = 0; unit < nAus; ++unit) {
+            if (layout.aus[size_t(unit)] != rank) parts.facesPerAu[size_t(unit)] = {};
+        }
+    }
+    return parts;
+}
+
+void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost) {
+    const int nAus = int(layout.aus.size());
+    std::vector<char> mine;
+    if (roles.store) mine = PackLayout(LayoutOf(*roles.store));
+    const std::vector<std::vector<char>> all = GatherBytes(mine, 0);
+    BytePacker p;
+    if (isHost) {
+        for (int unit = 0; unit < nAus; ++unit) p.PutVector(all[size_t(layout.aus[size_t(unit)])]);
+    }
+    BroadcastBytes(p.bytes, 0);
+    ByteReader r(p.bytes);
+    std::vector<UnitLayout> layouts;
+    for (int unit = 0; unit < nAus; ++unit) layouts.push_back(UnpackLayout(r.GetVector<char>()));
+    if (roles.pu) roles.pu->SetUnitLayouts(std::move(layouts));
+}
+
+}  // namespace setmpi

@@ -1,0 +1,21 @@
+// The set-up of a distributed run over MPI collectives (dissertation 8.3.1): the host builds
+// SET (host/set_distribution.h) and sends every rank the slice positions and the extents,
+// and each AU the faces of its slices; with --cache-cells every AU's box layout then goes to
+// every rank.
+#pragma once
+
+#include "app/options.h"
+#include "app/rank_roles.h"
+#include "dist/rank_layout.h"
+#include "host/set_distribution.h"
+
+namespace setmpi {
+
+// Collective: every rank calls it. The host keeps only what its own roles need.
+SetDistribution ShareStructure(const Scene& scene, const Options& options,
+                               const RankLayout& layout, int rank);
+
+// Collective: every AU's box layout to every PU (a PU with a cache walks them itself).
+void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost);
+
+}  // namespace setmpi

@@ -1,0 +1,56 @@
+// How SET is built and walked (dissertation chapter 5): the structure's settings, apart from
+// structure.h so that the accelerator factory's settings and the command line name them
+// without the structure.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace setmpi {
+
+// How the cells of a slice are sized (5.6.1).
+enum class CellSizing {
+    kCount,    // 5.6.1.1: a fixed N x M cells over the whole slice (the prototype)
+    kFixed,    // 5.6.1.2: one cell size for all slices, from the minimum coordinate spacing
+    kVarying,  // 5.6.1.3: a cell size per slice, from the objects on that slice
+};
+
+// How a ray finds the cells it crosses.
+enum class SetWalk {
+    kBricks,   // the slices' faces gathered into boxes (set/bricks.h): the fast default
+    kSlices,   // slice by slice, as Ray_Tracer_SET (5.4.3), with the bypasses below
+};
+
+// Which grid the brick walk uses (set/bricks.h): chosen per scene by tracing a sample of rays
+// through both and keeping the cheaper, or forced.
+enum class BrickGrid { kAuto, kCoarse, kFine };
+
+// Whether coherent rays walk in packets unless told (--packets): where the build's vectors
+// hold 8 floats or more (AVX; the packet is as wide, set/packets/lanes.h). With SSE2 alone a packet
+// holds 4 rays, which gains 0-17% on seven SPD scenes and loses 18% on lattice
+// (docs/bench-primary-portable.md).
+#if defined(__AVX__)
+inline constexpr bool kPacketsByDefault = true;
+#else
+inline constexpr bool kPacketsByDefault = false;
+#endif
+
+struct SetOptions {
+    SetWalk walk = SetWalk::kBricks;
+    BrickGrid brickGrid = BrickGrid::kAuto;
+    uint8_t marking = 0;  // MarkingBits (set/marks.h) beyond the cubical extents
+    CellSizing sizing = CellSizing::kVarying;
+    int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
+    int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
+    bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
+    bool packets = kPacketsByDefault;  // brick walk: coherent rays in packets (set/packets/walk.h)
+    // A column index per axis: a grid of columns across the slices, each listing the slices
+    // with a face reaching into it, so a ray that stays in a column skips the slices between.
+    bool emptySkip = true;
+    int skipColumns = 32;  // columns per side of that grid
+    int blankMaxDepth = 14;      // of the octree over slice indices
+    size_t blankNodesPerObject = 64;  // node budget of that octree, so thin wide extents
+                                      // (a ground plane) cannot make it explode
+};
+
+}  // namespace setmpi
