@@ -56,8 +56,10 @@ std::string Node::WaitingFor() const {
     }
     if (host_ && !host_->Done()) {
         const std::vector<int> owing = host_->PusOwing();
-        if (!owing.empty()) return "results from " +
-                                     layout_.DescribeSenders(owing, router_.Rank(), router_.GetTopology());
+        if (!owing.empty()) {
+            return "results from " +
+                   layout_.DescribeSenders(owing, router_.Rank(), router_.GetTopology());
+        }
     }
     return "";
 }

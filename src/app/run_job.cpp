@@ -141,7 +141,8 @@ int RunJob(MpiSession& mpi, const Options& options) {
     }
 
     const auto tBuild = Clock::now();
-    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, AccelSettingsOf(options), report.structure);
+    std::unique_ptr<Accelerator> accel =
+        MakeAccelerator(scene, AccelSettingsOf(options), report.structure);
     const double accelSeconds = Since(tBuild);
 
     if (options.tracePixel) {
