@@ -103,7 +103,9 @@ const std::vector<OptionSpec>& Specs() {
          "the SPD testing procedure: 512x512 from a 513x513 grid of corner rays, depth 5",
          [](Options& o, auto&, auto&) { o.spd = true; }},
         {"--fov", "edges|centers", "edges",
-         "with --spd: the angle spans the outer ray grid (edges) or the outer pixel centres",
+         "the view angle spans the image from its top edge to its bottom edge, or (centers, "
+         "NFF.TXT's wording) the centres of its top and bottom pixel rows; with --spd the "
+         "corner grid then reaches half a pixel beyond",
          [](Options& o, auto& n, auto& v) {
              if (v == "edges") o.fov = FovConvention::kEdges;
              else if (v == "centers") o.fov = FovConvention::kCenters;

@@ -62,11 +62,16 @@ Renderer::Renderer(const Scene& scene, const Accelerator& accel, const Options& 
 
 Ray Renderer::GridRay(int i, int j) const {
     const int w = frame_.width, h = frame_.height;
-    if (!frame_.corners) return camera_.PixelRay(i, j, w, h);
-    if (frame_.fov == FovConvention::kCenters) {
-        // The angle spans the outermost ray rows (NFF.TXT's literal reading for pixel centres).
-        return camera_.ThroughImagePoint(i, j, w, h, h);
+    if (frame_.fov == FovConvention::kCenters && h > 1) {
+        // NFF.TXT's literal wording: the angle spans the centres of the top and bottom pixel
+        // rows, h - 1 pixels apart. The outer pixels are the image's own pixels in both grids,
+        // so with --spd the corner rays reach half a pixel beyond +-angle/2 and each pixel's four
+        // corners surround its centre ray. (One row has no angle between centres: edges.)
+        const double span = double(h - 1);
+        if (!frame_.corners) return camera_.ThroughImagePoint(i + 0.5, j + 0.5, w, h, span);
+        return camera_.ThroughImagePoint(i, j, w, h, span);
     }
+    if (!frame_.corners) return camera_.PixelRay(i, j, w, h);
     return camera_.CornerRay(i, j, w, h);
 }
 

@@ -70,8 +70,8 @@ public:
                     RenderStats& stats) const;
     const FrameSpec& Frame() const { return frame_; }
     // The eye ray of grid point (i, j): a pixel centre, or an SPD grid corner.
+    // frame.fov says whether the view angle spans the image's edges or its outer pixel centres.
     Ray GridRay(int i, int j) const;
-    // The eye ray of grid point (i, j): a pixel centre, or an SPD grid corner.
 
 private:
     // What shading needs of the surface at a hit: point, normals, material.

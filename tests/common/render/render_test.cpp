@@ -1,0 +1,90 @@
+// Tests of src/common/render/render.cpp: the eye-ray grid under both --fov conventions.
+#include "common/render/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/geometry/scene.h"
+
+namespace setmpi {
+namespace {
+
+// GridRay needs no accelerator: one that never hits.
+class NoHits final : public Accelerator {
+public:
+    std::string Name() const override { return "none"; }
+    Hit Intersect(const Ray&, TraceContext&) const override { return Hit{}; }
+    bool Occluded(const Ray&, TraceContext&) const override { return false; }
+    size_t Bytes() const override { return 0; }
+};
+
+constexpr double kAngleDeg = 40.0;
+
+Scene CameraScene() {
+    SceneDesc d;
+    d.camera.from = DVec3(0.0, 0.0, 5.0);
+    d.camera.at = DVec3(0.0);
+    d.camera.up = DVec3(0.0, 1.0, 0.0);
+    d.camera.angleDeg = kAngleDeg;
+    return BuildScene(d, BuildOptions{});
+}
+
+double AngleDeg(const Vec3& a, const Vec3& b) {
+    const double c = glm::dot(glm::normalize(DVec3(a)), glm::normalize(DVec3(b)));
+    return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+// The angle between the top and bottom grid ray of the middle column of a w x h frame (odd w
+// for pixel centres, so that column lies on the axis).
+double OuterAngle(bool corners, FovConvention fov, int w, int h) {
+    const Scene scene = CameraScene();
+    NoHits accel;
+    Options o;
+    FrameSpec frame;
+    frame.width = w;
+    frame.height = h;
+    frame.corners = corners;
+    frame.fov = fov;
+    const Renderer r(scene, accel, o, frame);
+    const int mid = frame.GridWidth() / 2;
+    return AngleDeg(r.GridRay(mid, 0).dir, r.GridRay(mid, frame.GridHeight() - 1).dir);
+}
+
+TEST(GridRay, EdgesCornerGridSpansTheViewAngle) {
+    EXPECT_NEAR(OuterAngle(true, FovConvention::kEdges, 8, 8), kAngleDeg, 1e-4);
+}
+
+TEST(GridRay, EdgesPixelCentresLieHalfAPixelInside) {
+    // Centres of rows 0 and 7 of 8: tan = +-(7/8) tan(angle/2).
+    const double expected = 2.0 * std::atan(7.0 / 8.0 * std::tan(kAngleDeg * M_PI / 360.0));
+    EXPECT_NEAR(OuterAngle(false, FovConvention::kEdges, 9, 8), expected * 180.0 / M_PI,
+                1e-4);
+}
+
+TEST(GridRay, CentersPixelCentresSpanTheViewAngle) {
+    EXPECT_NEAR(OuterAngle(false, FovConvention::kCenters, 9, 8), kAngleDeg, 1e-4);
+    EXPECT_NEAR(OuterAngle(false, FovConvention::kCenters, 7, 9), kAngleDeg, 1e-4);
+}
+
+TEST(GridRay, CentersCornerGridReachesHalfAPixelBeyond) {
+    // The image pixels' centres at +-angle/2, so corner rows 0 and 8 of an 8-row image at
+    // tan = +-(8/7) tan(angle/2), and the corner rays wider than the view angle.
+    const double expected = 2.0 * std::atan(8.0 / 7.0 * std::tan(kAngleDeg * M_PI / 360.0));
+    EXPECT_NEAR(OuterAngle(true, FovConvention::kCenters, 8, 8), expected * 180.0 / M_PI,
+                1e-4);
+}
+
+TEST(GridRay, CentersOfASingleRowFallBackToEdges) {
+    const Scene scene = CameraScene();
+    NoHits accel;
+    Options o;
+    FrameSpec edges{4, 1, false, FovConvention::kEdges};
+    FrameSpec centers{4, 1, false, FovConvention::kCenters};
+    const Ray a = Renderer(scene, accel, o, edges).GridRay(1, 0);
+    const Ray b = Renderer(scene, accel, o, centers).GridRay(1, 0);
+    EXPECT_EQ(a.dir, b.dir);
+}
+
+}  // namespace
+}  // namespace setmpi
