@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -87,8 +89,16 @@ const std::vector<OptionSpec>& Specs() {
         {"-o, --output", "FILE.exr", "SCENE-STEM.exr in the current folder",
          "output image (OpenEXR, linear RGB; depth in --mode primary)",
          [](Options& o, auto&, auto& v) { o.outputExr = v; }},
-        {"--preview", "FILE.png", "beside the EXR", "tone-mapped sRGB PNG preview",
+        {"--preview", "FILE.png", "beside the EXR", "PNG preview (see --preview-encoding)",
          [](Options& o, auto&, auto& v) { o.previewPng = v; }},
+        {"--preview-encoding", "display|srgb", "display for NFF scenes, srgb for OBJ",
+         "the preview's bytes: the colours as display values, as the SPD reference images "
+         "show them, or the linear image sRGB-encoded (the EXR stays linear)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "display") o.previewEncoding = PreviewEncoding::kDisplay;
+             else if (v == "srgb") o.previewEncoding = PreviewEncoding::kSrgb;
+             else Bad(n, v, "display or srgb");
+         }},
         {"--res", "WxH", "the scene's resolution (512x512 with --spd)",
          "image size in pixels",
          [](Options& o, auto& n, auto& v) {
@@ -461,6 +471,14 @@ uint64_t ParseByteSize(const std::string& option, const std::string& value) {
     const double v = ParseDouble(option, digits);
     if (!(v > 0) || v * double(mult) > 1e18) Bad(option, value, "a positive size such as 4G");
     return uint64_t(v * double(mult));
+}
+
+PreviewEncoding PreviewEncodingOf(const Options& options) {
+    if (options.previewEncoding) return *options.previewEncoding;
+    // NFF colours are display values (the SPD images); OBJ/MTL colours are linear reflectances.
+    std::string ext = std::filesystem::path(options.scenePath).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".obj" ? PreviewEncoding::kSrgb : PreviewEncoding::kDisplay;
 }
 
 uint64_t DefaultMaxMemory() {

@@ -23,6 +23,9 @@ enum class ShadowNormal { kFacing, kOutward };
 enum class Mode { kShade, kPrimary, kSecondary };
 enum class AccelKind { kSet, kOctree, kClassical };
 enum class FovConvention { kEdges, kCenters };
+// How the PNG preview writes the linear image (the EXR stays linear): as display values, as the
+// SPD reference images show NFF colours, or sRGB-encoded.
+enum class PreviewEncoding { kDisplay, kSrgb };
 
 // The distributed run (issue 5, dissertation 8.3): how the ranks of `mpirun -np N` share the
 // work. Ignored by a single process, which is host, PU and AU at once.
@@ -71,6 +74,7 @@ struct Options {
     std::string scenePath;
     std::string outputExr;     // default: SCENE-STEM.exr in the current folder
     std::string previewPng;    // default: beside the EXR
+    std::optional<PreviewEncoding> previewEncoding;  // unset: by scene kind (PreviewEncodingOf)
     std::string hitsPath;      // --hits
     std::string statsPath;     // --stats
     std::optional<int> width, height;
@@ -96,7 +100,7 @@ struct Options {
     bool aovCost = false;
     std::string referenceExr;  // --reference: report the image's error against this EXR
     double scale = 1.0;        // --scale: the whole scene scaled at load (stress tests)
-    DVec3 translate{0.0};      // --translate: then moved   // --aov cost: cost channels in the EXR, heat maps beside it
+    DVec3 translate{0.0};      // --translate: then moved
     float adaptive = 0.0f;  // --adaptive: sample spread below which a pixel stops (0: off)
     ShadowNormal shadowNormal = ShadowNormal::kFacing;
     TwoSided twoSided = TwoSided::kNone;
@@ -124,6 +128,9 @@ enum class ParseOutcome { kRun, kHelp, kVersion };
 
 // Parses argv; throws UsageError naming the option and what was expected.
 ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options);
+
+// The preview encoding asked for, else display for NFF scenes and sRGB for OBJ meshes.
+PreviewEncoding PreviewEncodingOf(const Options& options);
 
 std::string HelpText();
 std::string VersionText();

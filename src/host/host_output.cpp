@@ -159,7 +159,9 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
         }
         WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report));
         written.push_back(exrPath);
-        WritePngRgb(pngPath, frame.width, frame.height, ToneMapSrgb8(img));
+        const bool srgb = PreviewEncodingOf(options) == PreviewEncoding::kSrgb;
+        WritePngRgb(pngPath, frame.width, frame.height,
+                    srgb ? ToneMapSrgb8(img) : ToneMapDisplay8(img));
         written.push_back(pngPath);
     }
 

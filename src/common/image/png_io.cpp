@@ -128,7 +128,11 @@ uint8_t LinearToSrgb8(float linear) {
     return static_cast<uint8_t>(std::lround(LinearToSrgb(linear) * 255.0f));
 }
 
-std::vector<uint8_t> ToneMapSrgb8(const ImageF& image, float exposureStops) {
+namespace {
+
+// ToneMapSrgb8 and ToneMapDisplay8: `encode` turns a scaled value into a byte.
+template <typename Encode>
+std::vector<uint8_t> ToneMap8(const ImageF& image, float exposureStops, Encode encode) {
     const float scale = std::exp2(exposureStops);
     const int r = image.ChannelIndex("R"), g = image.ChannelIndex("G"),
               b = image.ChannelIndex("B");
@@ -139,15 +143,31 @@ std::vector<uint8_t> ToneMapSrgb8(const ImageF& image, float exposureStops) {
     for (std::size_t i = 0; i < image.NumPixels(); ++i) {
         const float* p = image.data.data() + i * n;
         if (rgb) {
-            out[3 * i + 0] = LinearToSrgb8(p[r] * scale);
-            out[3 * i + 1] = LinearToSrgb8(p[g] * scale);
-            out[3 * i + 2] = LinearToSrgb8(p[b] * scale);
+            out[3 * i + 0] = encode(p[r] * scale);
+            out[3 * i + 1] = encode(p[g] * scale);
+            out[3 * i + 2] = encode(p[b] * scale);
         } else {
-            const uint8_t v = LinearToSrgb8(p[0] * scale);
+            const uint8_t v = encode(p[0] * scale);
             out[3 * i + 0] = out[3 * i + 1] = out[3 * i + 2] = v;
         }
     }
     return out;
+}
+
+}  // namespace
+
+std::vector<uint8_t> ToneMapSrgb8(const ImageF& image, float exposureStops) {
+    return ToneMap8(image, exposureStops, LinearToSrgb8);
+}
+
+uint8_t LinearToDisplay8(float value) {
+    if (!(value > 0.0f)) return 0;  // also NaN
+    if (value >= 1.0f) return 255;
+    return static_cast<uint8_t>(std::lround(value * 255.0f));
+}
+
+std::vector<uint8_t> ToneMapDisplay8(const ImageF& image, float exposureStops) {
+    return ToneMap8(image, exposureStops, LinearToDisplay8);
 }
 
 std::array<uint8_t, 3> MapColor(float u, ColorMap map) {

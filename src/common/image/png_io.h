@@ -38,6 +38,12 @@ uint8_t LinearToSrgb8(float linear);
 // otherwise the first channel as grey on all three.
 std::vector<uint8_t> ToneMapSrgb8(const ImageF& image, float exposureStops = 0.0f);
 
+// Clamp to [0, 1] (NaN gives 0), round to the nearest of 0..255, no transfer curve: the value
+// taken as a display value, as the SPD reference images show NFF colours.
+uint8_t LinearToDisplay8(float value);
+// As ToneMapSrgb8 with LinearToDisplay8 in place of LinearToSrgb8.
+std::vector<uint8_t> ToneMapDisplay8(const ImageF& image, float exposureStops = 0.0f);
+
 enum class ColorMap { Viridis, Inferno };
 
 // The colour of u in [0, 1] (clamped; NaN gives the colour of 0), linear interpolation in sRGB

@@ -306,6 +306,26 @@ TEST(PngToneMap, ImageToRgbWithExposure) {
     EXPECT_EQ(g[2], 188);
 }
 
+// The NFF colour 0.5 is the display value 128 (as the SPD reference images show it), while
+// sRGB-encoding the same linear value gives 188: the paler preview of before.
+TEST(PngToneMap, DisplayKeepsTheValueSrgbEncodesIt) {
+    ImageF img(2, 1, {"R", "G", "B"});
+    for (int c = 0; c < 3; ++c) img.Set(0, 0, c, 0.5f);
+    img.Set(1, 0, 0, 0.2f);
+    img.Set(1, 0, 1, 2.0f);  // clamped
+    img.Set(1, 0, 2, std::nanf(""));
+    const auto display = ToneMapDisplay8(img);
+    const auto srgb = ToneMapSrgb8(img);
+    ASSERT_EQ(display.size(), 6u);
+    EXPECT_EQ(display[0], 128);
+    EXPECT_EQ(srgb[0], 188);
+    EXPECT_EQ(display[3], 51);
+    EXPECT_EQ(srgb[3], LinearToSrgb8(0.2f));
+    EXPECT_EQ(display[4], 255);
+    EXPECT_EQ(display[5], 0);
+    EXPECT_EQ(ToneMapDisplay8(img, 1.0f)[3], 102);
+}
+
 TEST(PngHeatMap, EndpointsAndScale) {
     EXPECT_EQ(MapColor(0.0f, ColorMap::Viridis), (std::array<uint8_t, 3>{0x44, 0x01, 0x54}));
     EXPECT_EQ(MapColor(1.0f, ColorMap::Viridis), (std::array<uint8_t, 3>{0xfd, 0xe7, 0x25}));
