@@ -2,6 +2,7 @@
 // codes (interface.md: 0 success, 1 run-time failure, 2 bad input or usage).
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <new>
 #include <unistd.h>
@@ -24,6 +25,15 @@ void OnInterrupt(int) {
     }
 }
 
+// Whether a launcher started this process as a rank (also `mpirun -np 1`): Open MPI, PMIx
+// and MPICH's Hydra (PMI) set these.
+bool StartedByMpirun() {
+    for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"}) {
+        if (std::getenv(name)) return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -44,6 +54,7 @@ int main(int argc, char** argv) {
             case setmpi::ParseOutcome::kRun:
                 break;
         }
+        setmpi::ResolveThreads(options, mpi.Size() > 1 || StartedByMpirun());
         return setmpi::RunJob(mpi, options);
     } catch (const setmpi::InputError& e) {
         // Every rank reads the same input and fails the same way: the host speaks for all.

@@ -1,13 +1,16 @@
 #include "common/options.h"
 
+#include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <filesystem>
 #include <cmath>
 #include <functional>
 #include <sstream>
+#include <thread>
 
 #include "common/util/errors.h"
 #include "set_git_commit.h"
@@ -419,10 +422,13 @@ const std::vector<OptionSpec>& Specs() {
              }
              o.dist.model = v;
          }},
-        {"--threads", "N", "1",
+        {"--threads", "N", "the cores available for a single process, 1 per rank under mpirun",
          "worker threads inside one process (a PU of a distributed run traces its trees on "
-         "fibers of one thread)",
-         [](Options& o, auto& n, auto& v) { o.threads = int(ParseInt(n, v, 1, 1024)); }},
+         "fibers of one thread); benchmarks of one thread say --threads 1",
+         [](Options& o, auto& n, auto& v) {
+             o.threads = int(ParseInt(n, v, 1, 1024));
+             o.threadsGiven = true;
+         }},
         {"--max-memory", "SIZE", "half of physical memory",
          "stop before building structures larger than this (e.g. 4G, 512M)",
          [](Options& o, auto& n, auto& v) { o.maxMemoryBytes = ParseByteSize(n, v); }},
@@ -471,6 +477,18 @@ uint64_t ParseByteSize(const std::string& option, const std::string& value) {
     const double v = ParseDouble(option, digits);
     if (!(v > 0) || v * double(mult) > 1e18) Bad(option, value, "a positive size such as 4G");
     return uint64_t(v * double(mult));
+}
+
+int AvailableCores() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+    return int(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void ResolveThreads(Options& options, bool underMpirun) {
+    if (options.threadsGiven) return;
+    options.threads = underMpirun ? 1 : std::min(AvailableCores(), 1024);
 }
 
 PreviewEncoding PreviewEncodingOf(const Options& options) {

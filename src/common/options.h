@@ -92,7 +92,8 @@ struct Options {
     bool columnSkip = true;   // SET column index
     std::optional<std::pair<int, int>> tracePixel;  // print this pixel's walk and stop
     uint64_t seed = 1;
-    int threads = 1;
+    int threads = 1;  // ResolveThreads sets the default of a run
+    bool threadsGiven = false;  // --threads on the command line
     bool quiet = false;
     std::optional<bool> progress;  // unset: on when stderr is a terminal
     int maxDepth = 5;
@@ -128,6 +129,12 @@ enum class ParseOutcome { kRun, kHelp, kVersion };
 
 // Parses argv; throws UsageError naming the option and what was expected.
 ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options);
+
+// The default of --threads: a single process takes the cores available to it, as pbrt-v4
+// does; a rank started by mpirun takes 1, since the ranks already share the cores.
+void ResolveThreads(Options& options, bool underMpirun);
+// The cores this process may run on (its affinity mask), at least 1.
+int AvailableCores();
 
 // The preview encoding asked for, else display for NFF scenes and sRGB for OBJ meshes.
 PreviewEncoding PreviewEncodingOf(const Options& options);
