@@ -10,7 +10,8 @@ file(GLOB_RECURSE SET_UNIT_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/dist/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/pu/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/au/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/au/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(unit_tests ${SET_UNIT_TEST_SOURCES})
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(unit_tests PRIVATE set_roles GTest::gtest_main)
