@@ -600,8 +600,13 @@ std::string HelpText() {
 }
 
 std::string VersionText() {
+#if defined(__clang__)
+    const char* compiler = "clang++ ";  // whose __VERSION__ names itself ("Clang 14.0.6 ...")
+#else
+    const char* compiler = "g++ ";
+#endif
     return std::string("set_mpi ") + SET_VERSION + " (commit " + SET_GIT_COMMIT + ", " +
-           SET_BUILD_TYPE + " build, g++ " + __VERSION__ + ")\n";
+           SET_BUILD_TYPE + " build, " + compiler + __VERSION__ + ")\n";
 }
 
 }  // namespace setmpi

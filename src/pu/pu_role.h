@@ -82,7 +82,6 @@ private:
     Router& router_;
     const RankLayout& layout_;
     const Options& options_;
-    const Scene& scene_;
     FrameSpec frame_;
     const PuSetView& view_;
     const AuStore* localStore_;

@@ -34,8 +34,14 @@ constexpr double kDNaN = std::numeric_limits<double>::quiet_NaN();
 // double(float(x)) back to x when both conversions sit in one function (seen at -O2 and -O3: cvtpd2ps
 // makes the floats, and the unrounded doubles are reused for the widening), which would give
 // the reference other coordinates than those the routine under test is given.
-[[gnu::noipa]] inline Vec3 ToFloat(const DVec3& p) { return Vec3(p); }
-[[gnu::noipa]] inline float ToFloat(double x) { return float(x); }
+// clang has no noipa; a function it neither inlines nor optimises is as opaque.
+#if defined(__clang__)
+#define SET_NO_IPA __attribute__((noinline, optnone))
+#else
+#define SET_NO_IPA [[gnu::noipa]]
+#endif
+SET_NO_IPA inline Vec3 ToFloat(const DVec3& p) { return Vec3(p); }
+SET_NO_IPA inline float ToFloat(double x) { return float(x); }
 
 // The float ray widened to double; t is the parameter along dir (|dir| may differ from 1 by
 // rounding, which the reference honours rather than assumes away).

@@ -12,7 +12,11 @@ constexpr char kAxisName[3] = {'x', 'y', 'z'};
 template <typename... Args>
 void Log(std::string* log, const char* format, Args... args) {
     char line[256];
-    std::snprintf(line, sizeof line, format, args...);
+    if constexpr (sizeof...(Args) == 0) {
+        std::snprintf(line, sizeof line, "%s", format);  // no '%' to expand (-Wformat-security)
+    } else {
+        std::snprintf(line, sizeof line, format, args...);
+    }
     *log += line;
     *log += '\n';
 }

@@ -85,23 +85,24 @@ inline Lanes Outside(Lanes v, LaneMask m, float x) {
 template <bool kMin>
 inline float Fold(Lanes v) {
     auto pick = [](Lanes a, Lanes b) { return kMin ? LaneMin(a, b) : LaneMax(a, b); };
-    // Constant masks, which the compiler turns into single permutes.
+    // Constant masks, which the compiler turns into single permutes (__builtin_shufflevector:
+    // clang and GCC 12 both take it, where __builtin_shuffle is GCC only).
 #if defined(__AVX512F__)
-    v = pick(v, __builtin_shuffle(v, LaneBools{8, 9, 10, 11, 12, 13, 14, 15,  //
-                                               0, 1, 2, 3, 4, 5, 6, 7}));
-    v = pick(v, __builtin_shuffle(v, LaneBools{4, 5, 6, 7, 0, 1, 2, 3,  //
-                                               12, 13, 14, 15, 8, 9, 10, 11}));
-    v = pick(v, __builtin_shuffle(v, LaneBools{2, 3, 0, 1, 6, 7, 4, 5,  //
-                                               10, 11, 8, 9, 14, 15, 12, 13}));
-    v = pick(v, __builtin_shuffle(v, LaneBools{1, 0, 3, 2, 5, 4, 7, 6,  //
-                                               9, 8, 11, 10, 13, 12, 15, 14}));
+    v = pick(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15,  //
+                                        0, 1, 2, 3, 4, 5, 6, 7));
+    v = pick(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3,  //
+                                        12, 13, 14, 15, 8, 9, 10, 11));
+    v = pick(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5,  //
+                                        10, 11, 8, 9, 14, 15, 12, 13));
+    v = pick(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6,  //
+                                        9, 8, 11, 10, 13, 12, 15, 14));
 #elif defined(__AVX__)
-    v = pick(v, __builtin_shuffle(v, LaneBools{4, 5, 6, 7, 0, 1, 2, 3}));
-    v = pick(v, __builtin_shuffle(v, LaneBools{2, 3, 0, 1, 6, 7, 4, 5}));
-    v = pick(v, __builtin_shuffle(v, LaneBools{1, 0, 3, 2, 5, 4, 7, 6}));
+    v = pick(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3));
+    v = pick(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5));
+    v = pick(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6));
 #else
-    v = pick(v, __builtin_shuffle(v, LaneBools{2, 3, 0, 1}));
-    v = pick(v, __builtin_shuffle(v, LaneBools{1, 0, 3, 2}));
+    v = pick(v, __builtin_shufflevector(v, v, 2, 3, 0, 1));
+    v = pick(v, __builtin_shufflevector(v, v, 1, 0, 3, 2));
 #endif
     return v[0];
 }
