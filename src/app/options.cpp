@@ -1,11 +1,16 @@
 #include "app/options.h"
 
+#include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <cmath>
 #include <functional>
 #include <sstream>
+#include <thread>
 
 #include "common/util/errors.h"
 #include "set_git_commit.h"
@@ -87,8 +92,16 @@ const std::vector<OptionSpec>& Specs() {
         {"-o, --output", "FILE.exr", "SCENE-STEM.exr in the current folder",
          "output image (OpenEXR, linear RGB; depth in --mode primary)",
          [](Options& o, auto&, auto& v) { o.outputExr = v; }},
-        {"--preview", "FILE.png", "beside the EXR", "tone-mapped sRGB PNG preview",
+        {"--preview", "FILE.png", "beside the EXR", "PNG preview (see --preview-encoding)",
          [](Options& o, auto&, auto& v) { o.previewPng = v; }},
+        {"--preview-encoding", "display|srgb", "display for NFF scenes, srgb for OBJ",
+         "the preview's bytes: the colours as display values, as the SPD reference images "
+         "show them, or the linear image sRGB-encoded (the EXR stays linear)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "display") o.previewEncoding = PreviewEncoding::kDisplay;
+             else if (v == "srgb") o.previewEncoding = PreviewEncoding::kSrgb;
+             else Bad(n, v, "display or srgb");
+         }},
         {"--res", "WxH", "the scene's resolution (512x512 with --spd)",
          "image size in pixels",
          [](Options& o, auto& n, auto& v) {
@@ -103,7 +116,9 @@ const std::vector<OptionSpec>& Specs() {
          "the SPD testing procedure: 512x512 from a 513x513 grid of corner rays, depth 5",
          [](Options& o, auto&, auto&) { o.spd = true; }},
         {"--fov", "edges|centers", "edges",
-         "with --spd: the angle spans the outer ray grid (edges) or the outer pixel centres",
+         "the view angle spans the image from its top edge to its bottom edge, or (centers, "
+         "NFF.TXT's wording) the centres of its top and bottom pixel rows; with --spd the "
+         "corner grid then reaches half a pixel beyond",
          [](Options& o, auto& n, auto& v) {
              if (v == "edges") o.fov = FovConvention::kEdges;
              else if (v == "centers") o.fov = FovConvention::kCenters;
@@ -407,10 +422,13 @@ const std::vector<OptionSpec>& Specs() {
              }
              o.dist.model = v;
          }},
-        {"--threads", "N", "1",
+        {"--threads", "N", "the cores available for a single process, 1 per rank under mpirun",
          "worker threads inside one process (a PU of a distributed run traces its trees on "
-         "fibers of one thread)",
-         [](Options& o, auto& n, auto& v) { o.threads = int(ParseInt(n, v, 1, 1024)); }},
+         "fibers of one thread); benchmarks of one thread say --threads 1",
+         [](Options& o, auto& n, auto& v) {
+             o.threads = int(ParseInt(n, v, 1, 1024));
+             o.threadsGiven = true;
+         }},
         {"--max-memory", "SIZE", "half of physical memory",
          "stop before building structures larger than this (e.g. 4G, 512M)",
          [](Options& o, auto& n, auto& v) { o.maxMemoryBytes = ParseByteSize(n, v); }},
@@ -459,6 +477,26 @@ uint64_t ParseByteSize(const std::string& option, const std::string& value) {
     const double v = ParseDouble(option, digits);
     if (!(v > 0) || v * double(mult) > 1e18) Bad(option, value, "a positive size such as 4G");
     return uint64_t(v * double(mult));
+}
+
+int AvailableCores() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+    return int(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void ResolveThreads(Options& options, bool underMpirun) {
+    if (options.threadsGiven) return;
+    options.threads = underMpirun ? 1 : std::min(AvailableCores(), 1024);
+}
+
+PreviewEncoding PreviewEncodingOf(const Options& options) {
+    if (options.previewEncoding) return *options.previewEncoding;
+    // NFF colours are display values (the SPD images); OBJ/MTL colours are linear reflectances.
+    std::string ext = std::filesystem::path(options.scenePath).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".obj" ? PreviewEncoding::kSrgb : PreviewEncoding::kDisplay;
 }
 
 uint64_t DefaultMaxMemory() {
@@ -562,8 +600,13 @@ std::string HelpText() {
 }
 
 std::string VersionText() {
+#if defined(__clang__)
+    const char* compiler = "clang++ ";  // whose __VERSION__ names itself ("Clang 14.0.6 ...")
+#else
+    const char* compiler = "g++ ";
+#endif
     return std::string("set_mpi ") + SET_VERSION + " (commit " + SET_GIT_COMMIT + ", " +
-           SET_BUILD_TYPE + " build, g++ " + __VERSION__ + ")\n";
+           SET_BUILD_TYPE + " build, " + compiler + __VERSION__ + ")\n";
 }
 
 }  // namespace setmpi

@@ -17,10 +17,15 @@
 
 namespace setmpi {
 
+// How the PNG preview writes the linear image (the EXR stays linear): as display values, as the
+// SPD reference images show NFF colours, or sRGB-encoded.
+enum class PreviewEncoding { kDisplay, kSrgb };
+
 struct Options {
     std::string scenePath;
     std::string outputExr;     // default: SCENE-STEM.exr in the current folder
     std::string previewPng;    // default: beside the EXR
+    std::optional<PreviewEncoding> previewEncoding;  // unset: by scene kind (PreviewEncodingOf)
     std::string hitsPath;      // --hits
     std::string statsPath;     // --stats
     std::optional<int> width, height;
@@ -38,7 +43,8 @@ struct Options {
     bool columnSkip = true;   // SET column index
     std::optional<std::pair<int, int>> tracePixel;  // print this pixel's walk and stop
     uint64_t seed = 1;
-    int threads = 1;
+    int threads = 1;  // ResolveThreads sets the default of a run
+    bool threadsGiven = false;  // --threads on the command line
     bool quiet = false;
     std::optional<bool> progress;  // unset: on when stderr is a terminal
     int maxDepth = 5;
@@ -46,7 +52,7 @@ struct Options {
     bool aovCost = false;
     std::string referenceExr;  // --reference: report the image's error against this EXR
     double scale = 1.0;        // --scale: the whole scene scaled at load (stress tests)
-    DVec3 translate{0.0};      // --translate: then moved   // --aov cost: cost channels in the EXR, heat maps beside it
+    DVec3 translate{0.0};      // --translate: then moved
     float adaptive = 0.0f;  // --adaptive: sample spread below which a pixel stops (0: off)
     ShadowNormal shadowNormal = ShadowNormal::kFacing;
     TwoSided twoSided = TwoSided::kNone;
@@ -74,6 +80,15 @@ enum class ParseOutcome { kRun, kHelp, kVersion };
 
 // Parses argv; throws UsageError naming the option and what was expected.
 ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options);
+
+// The default of --threads: a single process takes the cores available to it, as pbrt-v4
+// does; a rank started by mpirun takes 1, since the ranks already share the cores.
+void ResolveThreads(Options& options, bool underMpirun);
+// The cores this process may run on (its affinity mask), at least 1.
+int AvailableCores();
+
+// The preview encoding asked for, else display for NFF scenes and sRGB for OBJ meshes.
+PreviewEncoding PreviewEncodingOf(const Options& options);
 
 std::string HelpText();
 std::string VersionText();

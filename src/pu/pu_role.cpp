@@ -67,7 +67,6 @@ PuRole::PuRole(Router& router, const RankLayout& layout, const RoleSettings& opt
     : router_(router),
       layout_(layout),
       options_(options),
-      scene_(scene),
       frame_(frame),
       view_(view),
       localStore_(localStore),

@@ -82,7 +82,6 @@ private:
     Router& router_;
     const RankLayout& layout_;
     const RoleSettings options_;
-    const Scene& scene_;
     FrameSpec frame_;
     const PuSetView& view_;
     const FaceSource* localStore_;  // this rank's own AU's store (merged roles)
