@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "common/util/check.h"
+
 namespace setmpi {
 
 inline bool IsPowerOfTwo(int n) { return n > 0 && (n & (n - 1)) == 0; }
@@ -18,6 +20,7 @@ inline int CubeDimension(int n) {
 
 // The neighbour a message from `at` to `to` crosses to next (at != to).
 inline int NextHop(int at, int to) {
+    DCHECK_NE(at, to);
     const unsigned diff = unsigned(at ^ to);
     return at ^ int(diff & (~diff + 1u));
 }

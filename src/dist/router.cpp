@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "common/util/check.h"
 #include "dist/hypercube.h"
 
 namespace setmpi {
@@ -29,6 +30,9 @@ Router::Router(Transport& transport, Topology topology)
 
 void Router::Send(int dst, uint16_t type, uint32_t aux, uint32_t count, const void* items,
                   size_t itemBytes, const void* tail, size_t tailBytes) {
+    CHECK_GE(dst, 0);
+    CHECK_LT(dst, size_);
+    CHECK(items != nullptr || itemBytes == 0);
     MsgHeader h;
     h.type = type;
     h.src = rank_;
@@ -51,7 +55,13 @@ void Router::Send(int dst, uint16_t type, uint32_t aux, uint32_t count, const vo
 
 void Router::SendBytes(int dst, std::vector<char> bytes) {
     const int to = topology_ == Topology::kFull ? dst : NextHop(rank_, dst);
+    // On the hypercube a message only ever crosses a link to a neighbour (e-cube routing).
+    CHECK_NE(to, rank_);
+    CHECK_GE(to, 0);
+    CHECK_LT(to, size_);
+    if (topology_ != Topology::kFull) CHECK_EQ(Distance(rank_, to), 1);
     const size_t n = bytes.size();
+    CHECK_EQ(size_t(reinterpret_cast<const MsgHeader*>(bytes.data())->bytes), n);
     transport_.Send(to, std::move(bytes));
     ++stats_.sends;
     stats_.sendBytes += n;
@@ -67,7 +77,11 @@ bool Router::Receive(std::vector<char>& message) {
         return true;
     }
     while (transport_.Receive(message)) {
+        CHECK_GE(message.size(), sizeof(MsgHeader));
         MsgHeader& h = *reinterpret_cast<MsgHeader*>(message.data());
+        CHECK_EQ(size_t(h.bytes), message.size());
+        CHECK_GE(h.dst, 0);
+        CHECK_LT(h.dst, size_);
         ++h.hops;
         if (h.dst == rank_) {
             ++stats_.received;

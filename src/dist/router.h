@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "common/util/check.h"
 #include "dist/messages.h"
 #include "common/options.h"
 #include "dist/transport.h"
@@ -56,11 +57,16 @@ private:
 
 // The header of a received message.
 inline const MsgHeader& HeaderOf(const std::vector<char>& m) {
+    CHECK_GE(m.size(), sizeof(MsgHeader));
     return *reinterpret_cast<const MsgHeader*>(m.data());
 }
-// Its items as type T (a copy-free view: messages are built aligned).
+// Its items as type T (a copy-free view: messages are built aligned). The header's count of
+// them fits in the bytes received (a tail, as in object lists, may follow).
 template <typename T>
 const T* ItemsOf(const std::vector<char>& m) {
+    const MsgHeader& h = HeaderOf(m);
+    CHECK_EQ(size_t(h.bytes), m.size());
+    CHECK_LE(sizeof(MsgHeader) + size_t(h.count) * sizeof(T), m.size());
     return reinterpret_cast<const T*>(m.data() + sizeof(MsgHeader));
 }
 

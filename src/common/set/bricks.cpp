@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/util/check.h"
+
 namespace setmpi {
 namespace {
 
@@ -149,6 +151,9 @@ BrickIndex BuildBrickIndex(const std::vector<BrickFace>& shared, const Aabb& box
             });
         }
     }
+    // Every slot filled to where the next begins: the walks read a list as start[k]..start[k+1].
+    for (size_t k = 0; k + 1 < start.size(); ++k) DCHECK_EQ(fill[k], start[k + 1]);
+    CHECK_EQ(size_t(start.back()), records.size());
     // In the order the rays that read a list cross its faces, so a walk stops at the first
     // face beyond the box: lower faces are read by rays moving up their axis (ascending
     // pos), upper faces by rays moving down (descending pos); ties by id.
@@ -166,6 +171,10 @@ BrickIndex BuildBrickIndex(const std::vector<BrickFace>& shared, const Aabb& box
     for (size_t k = 0; k + 1 < start.size(); ++k) {
         const uint32_t n = start[k + 1] - start[k];
         index.start[k + 1] = index.start[k] + (n + kBlockLanes - 1) / kBlockLanes;
+    }
+    // The brick layout's block offsets never decrease (an AU ships them as UnitLayout).
+    for (size_t k = 0; k + 1 < index.start.size(); ++k) {
+        CHECK_LE(index.start[k], index.start[k + 1]);
     }
     index.blocks.resize(index.start.back());
     for (size_t k = 0; k + 1 < start.size(); ++k) {

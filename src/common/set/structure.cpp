@@ -6,6 +6,7 @@
 
 #include "common/geometry/primitives.h"
 #include "common/set/marks.h"
+#include "common/util/check.h"
 
 namespace setmpi {
 namespace {
@@ -284,6 +285,9 @@ void SetStructure::Insert(const std::vector<uint32_t>& requested) {
         // Duplicates removed: faces that landed on a slice another face already defined.
         const size_t created = merged.size() - positions_[a].size();
         stats_.duplicatesRemoved += adds.size() - created;
+        // The walks find slices by binary search and step from one to the next (5.6.1).
+        for (size_t k = 1; k < merged.size(); ++k) CHECK_LT(merged[k - 1], merged[k]);
+        CHECK_EQ(merged.size(), slices.size());
         oldPositions[a] = std::move(positions_[a]);
         touchedSlices[a] = touched;
         positions_[a] = std::move(merged);
@@ -636,6 +640,10 @@ void SetStructure::BuildSliceCells(Slice& s) const {
         uint32_t i0, i1, j0, j1;
         s.grid.RangeU(e.u0, e.u1, i0, i1);
         s.grid.RangeV(e.v0, e.v1, j0, j1);
+        DCHECK_LE(i0, i1);
+        DCHECK_LT(i1, s.grid.nu);
+        DCHECK_LE(j0, j1);
+        DCHECK_LT(j1, s.grid.nv);
         for (uint32_t j = j0; j <= j1; ++j) {
             for (uint32_t i = i0; i <= i1; ++i) ++s.cellStart[size_t(j) * s.grid.nu + i + 1];
         }
@@ -659,6 +667,8 @@ void SetStructure::BuildSliceCells(Slice& s) const {
             }
         }
     }
+    // Every cell filled exactly to where the next begins.
+    for (size_t c = 0; c < nCells; ++c) DCHECK_EQ(fill[c], s.cellStart[c + 1]);
 }
 
 void SetStructure::RebuildIndex() {
