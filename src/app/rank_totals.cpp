@@ -25,8 +25,58 @@ double MaxOverMean(const std::vector<double>& v) {
 // own through the boxes it has cached.
 uint64_t StepsWalked(const RankTotals& t) { return t.render.Total().steps + t.au.store.steps; }
 
+double Mean(double sum, uint64_t samples) { return samples ? sum / double(samples) : 0; }
+
+// The registry of a rank's statistics: one row per per_rank field of the JSON, in its order.
+// A counter added to PuCounters, AuRoleCounters or RouterStats (which travel to the host as
+// plain data in RankTotals) is reported by adding its row here.
+const StatDef<RankTotals> kRankStats[] = {
+    {"rays", [](const RankTotals& t) -> StatValue { return t.render.Total().rays; }},
+    {"requests_served", ReadMember<&RankTotals::au, &AuRoleCounters::store, &AuCounters::requests>},
+    {"messages_sent", ReadMember<&RankTotals::router, &RouterStats::sends>},
+    {"bytes_sent", ReadMember<&RankTotals::router, &RouterStats::sendBytes>},
+    {"busy_s", ReadMember<&RankTotals::busy>},
+    // A distributed run only, from here on.
+    {"idle_s", ReadMember<&RankTotals::idle>, false},
+    {"cpu_s", ReadMember<&RankTotals::cpu>, false},
+    {"idle_cpu_s", ReadMember<&RankTotals::idleCpu>, false},
+    {"own_messages", ReadMember<&RankTotals::router, &RouterStats::ownMessages>, false},
+    {"own_bytes", ReadMember<&RankTotals::router, &RouterStats::ownBytes>, false},
+    {"forwards", ReadMember<&RankTotals::router, &RouterStats::forwards>, false},
+    {"start_rays", ReadMember<&RankTotals::pu, &PuCounters::startRays>, false},
+    {"requests_sent", ReadMember<&RankTotals::pu, &PuCounters::requests>, false},
+    {"requests_local", ReadMember<&RankTotals::pu, &PuCounters::localRequests>, false},
+    {"request_messages", ReadMember<&RankTotals::pu, &PuCounters::requestMessages>, false},
+    {"tests", [](const RankTotals& t) -> StatValue { return t.render.Total().attempted; }, false},
+    {"steps", [](const RankTotals& t) -> StatValue { return StepsWalked(t); }, false},
+    {"queues/input_max", ReadMember<&RankTotals::pu, &PuCounters::inputQueueMax>, false},
+    {"queues/input_mean",
+     [](const RankTotals& t) -> StatValue { return Mean(t.pu.inputQueueSum, t.pu.samples); }, false},
+    {"queues/wait_max", ReadMember<&RankTotals::pu, &PuCounters::waitQueueMax>, false},
+    {"queues/wait_mean",
+     [](const RankTotals& t) -> StatValue { return Mean(t.pu.waitQueueSum, t.pu.samples); }, false},
+    {"queues/requests_max", ReadMember<&RankTotals::au, &AuRoleCounters::queueMax>, false},
+    {"queues/requests_mean",
+     [](const RankTotals& t) -> StatValue { return Mean(t.au.queueSum, t.au.samples); }, false},
+    {"au_faces", ReadMember<&RankTotals::auFaces>, false},
+    {"au_slices", ReadMember<&RankTotals::auSlices>, false},
+    {"au_bytes", ReadMember<&RankTotals::auBytes>, false},
+    {"cache_hits", ReadMember<&RankTotals::pu, &PuCounters::cacheHits>, false},
+    {"cache_misses", ReadMember<&RankTotals::pu, &PuCounters::cacheMisses>, false},
+    {"box_requests", ReadMember<&RankTotals::pu, &PuCounters::boxRequests>, false},
+    {"boxes_served", ReadMember<&RankTotals::au, &AuRoleCounters::store, &AuCounters::boxesServed>,
+     false},
+};
+
 }  // namespace
 
+RankReport DescribeRank(const RankTotals& t, const std::string& role, bool distributed) {
+    RankReport rr;
+    rr.rank = t.rank;
+    rr.role = role;
+    rr.stats = Collect(kRankStats, t, distributed);
+    return rr;
+}
 
 std::vector<char> PackTotals(const RankTotals& t) {
     BytePacker p;
@@ -120,44 +170,7 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
             l.bytes += t.router.toRank[size_t(to)].bytes;
         }
         stats += t.render;
-        RankReport rr;
-        rr.rank = t.rank;
-        rr.role = layout.RoleName(t.rank);
-        const TraceCounters traced = t.render.Total();
-        rr.rays = traced.rays;
-        rr.requestsServed = t.au.store.requests;
-        rr.messagesSent = t.router.sends;
-        rr.bytesSent = t.router.sendBytes;
-        rr.busySeconds = t.busy;
-        rr.idleSeconds = t.idle;
-        rr.cpuSeconds = t.cpu;
-        rr.idleCpuSeconds = t.idleCpu;
-        m.cpuSeconds += t.cpu;
-        m.idleCpuSeconds += t.idleCpu;
-        rr.ownMessages = t.router.ownMessages;
-        rr.ownBytes = t.router.ownBytes;
-        rr.forwards = t.router.forwards;
-        rr.startRays = t.pu.startRays;
-        rr.requestsSent = t.pu.requests;
-        rr.localRequests = t.pu.localRequests;
-        rr.requestMessages = t.pu.requestMessages;
-        rr.tests = traced.attempted;
-        rr.steps = StepsWalked(t);
-        rr.inputQueueMax = t.pu.inputQueueMax;
-        rr.waitQueueMax = t.pu.waitQueueMax;
-        rr.inputQueueMean = t.pu.samples ? t.pu.inputQueueSum / double(t.pu.samples) : 0;
-        rr.waitQueueMean = t.pu.samples ? t.pu.waitQueueSum / double(t.pu.samples) : 0;
-        rr.requestQueueMax = t.au.queueMax;
-        rr.requestQueueMean = t.au.samples ? t.au.queueSum / double(t.au.samples) : 0;
-        rr.auFaces = t.auFaces;
-        rr.auBytes = t.auBytes;
-        rr.auSlices = t.auSlices;
-        rr.cacheHits = t.pu.cacheHits;
-        rr.cacheMisses = t.pu.cacheMisses;
-        rr.boxRequests = t.pu.boxRequests;
-        rr.boxesServed = t.au.store.boxesServed;
-        m.cacheHits += t.pu.cacheHits;
-        m.cacheMisses += t.pu.cacheMisses;
+        const RankReport rr = DescribeRank(t, layout.RoleName(t.rank), true);
         for (const SliceCount& c : t.slices) {
             m.hotSlices.push_back(MpiReport::HotSlice{c.slice, storage.AxisOf(c.slice),
                                                       storage.IndexOf(c.slice), c.position,
@@ -167,7 +180,7 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
         }
         report.perRank.push_back(rr);
         if (t.roles & kRolePu) {
-            puRays.push_back(double(rr.rays));
+            puRays.push_back(double(t.render.Total().rays));
             puBusy.push_back(t.busy);
         }
         if (t.roles & kRoleAu) {

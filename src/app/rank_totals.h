@@ -29,6 +29,10 @@ struct RankTotals {
     std::vector<SliceCount> slices;  // --hot-slices: candidates per slice of this rank's AU
 };
 
+// A rank's statistics for the report (its per_rank entry): every run's, or also the
+// distributed run's.
+RankReport DescribeRank(const RankTotals& t, const std::string& role, bool distributed);
+
 std::vector<char> PackTotals(const RankTotals& t);
 RankTotals UnpackTotals(const std::vector<char>& bytes);
 

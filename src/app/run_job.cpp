@@ -1,4 +1,5 @@
 #include "app/run_job.h"
+#include "app/rank_totals.h"
 #include "app/run_distributed.h"
 
 #include <unistd.h>
@@ -135,7 +136,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
         DescribeScene(scene, report);
         report.loadSeconds = prepared.loadSeconds;
         report.argv = options.argv;
-        report.options = options;
+        report.settings.referenceExr = options.referenceExr;
         return RunDistributed(mpi, options, prepared, frame, report, Since(tStart), reference);
     }
 
@@ -239,13 +240,11 @@ int RunJob(MpiSession& mpi, const Options& options) {
     report.preprocessSeconds = prepared.buildSeconds + accelSeconds;
     report.traceSeconds = traceSeconds;
     report.argv = options.argv;
-    report.options = options;
-    RankReport me;
-    me.rank = 0;
-    me.role = mpi.Role();
-    me.rays = stats.Total().rays;
-    me.busySeconds = traceSecondsLocal;
-    report.perRank.push_back(me);
+    report.settings.referenceExr = options.referenceExr;
+    RankTotals me;
+    me.render = stats;
+    me.busy = traceSecondsLocal;
+    report.perRank.push_back(DescribeRank(me, mpi.Role(), false));
     if (reference) {
         report.error = CompareRgb(ResolvePixels(frame, buffers.color), frame.width, frame.height,
                                   *reference, options.referenceExr);

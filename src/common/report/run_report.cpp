@@ -4,6 +4,7 @@
 
 #include <ctime>
 #include <sstream>
+#include <type_traits>
 
 #include "common/util/json_writer.h"
 #include "set_git_commit.h"
@@ -23,23 +24,75 @@ std::string NowIso8601() {
     return buf;
 }
 
-void KindCounters(JsonWriter& w, const char* name, const TraceCounters& c) {
+// The registries of the render's counters: one row per statistic, in the JSON's order. A
+// counter added to TraceCounters or RenderStats is reported by adding its row here.
+const StatDef<TraceCounters> kKindStats[] = {
+    {"rays", ReadMember<&TraceCounters::rays>},
+    {"attempted", ReadMember<&TraceCounters::attempted>},
+    {"avoided", ReadMember<&TraceCounters::avoided>},
+    {"test_hits", ReadMember<&TraceCounters::testHits>},
+    {"skipped_by_marks", ReadMember<&TraceCounters::skippedByMarks>},
+    {"steps", ReadMember<&TraceCounters::steps>},
+    {"steps_per_ray",
+     [](const TraceCounters& c) -> StatValue { return Ratio(double(c.steps), double(c.rays)); }},
+    {"blank_jumps", ReadMember<&TraceCounters::blankJumps>},
+    {"skipped_slices", ReadMember<&TraceCounters::skippedSlices>},
+    {"rejected_by_face", ReadMember<&TraceCounters::rejectedByFace>},
+    {"objects_per_ray",
+     [](const TraceCounters& c) -> StatValue { return Ratio(double(c.attempted), double(c.rays)); }},
+};
+
+// The "rays" object.
+const StatDef<RenderStats> kRayStats[] = {
+    {"primary", ReadMember<&RenderStats::eye, &TraceCounters::rays>},
+    {"primary_hit", ReadMember<&RenderStats::primaryHit>},
+    {"shadow", ReadMember<&RenderStats::shadow, &TraceCounters::rays>},
+    {"shadow_blocked", ReadMember<&RenderStats::shadowBlocked>},
+    {"secondary", ReadMember<&RenderStats::secondary, &TraceCounters::rays>},
+    {"secondary_hit", ReadMember<&RenderStats::secondaryHit>},
+    {"reflected", ReadMember<&RenderStats::reflected>},
+    {"refracted", ReadMember<&RenderStats::refracted>},
+    {"total", [](const RenderStats& r) -> StatValue { return r.Total().rays; }},
+};
+
+// The "saved" object: rays not traced.
+const StatDef<RenderStats> kSavedStats[] = {
+    {"shadow_rays_light_behind", ReadMember<&RenderStats::shadowsBehind>},
+    {"rays_below_cutoff", ReadMember<&RenderStats::cutoffSaved>},
+    {"eye_rays_adaptive_sampling", ReadMember<&RenderStats::adaptiveSaved>},
+};
+
+// The "intersections" object, over all kinds.
+const StatDef<TraceCounters> kIntersectionStats[] = {
+    {"attempted", ReadMember<&TraceCounters::attempted>},
+    {"avoided", ReadMember<&TraceCounters::avoided>},
+    {"total", [](const TraceCounters& c) -> StatValue { return c.attempted + c.avoided; }},
+    {"skipped_by_marks", ReadMember<&TraceCounters::skippedByMarks>},
+};
+
+void WriteObject(JsonWriter& w, const char* name, const StatList& stats) {
     w.Key(name).BeginObject();
-    w.Field("rays", c.rays);
-    w.Field("attempted", c.attempted);
-    w.Field("avoided", c.avoided);
-    w.Field("test_hits", c.testHits);
-    w.Field("skipped_by_marks", c.skippedByMarks);
-    w.Field("steps", c.steps);
-    w.Field("steps_per_ray", Ratio(double(c.steps), double(c.rays)));
-    w.Field("blank_jumps", c.blankJumps);
-    w.Field("skipped_slices", c.skippedSlices);
-    w.Field("rejected_by_face", c.rejectedByFace);
-    w.Field("objects_per_ray", Ratio(double(c.attempted), double(c.rays)));
+    stats.WriteFields(w);
     w.EndObject();
 }
 
+// A statistic summed over the ranks, in rank order.
+template <class T>
+T SumOverRanks(const RunReport& r, const char* key) {
+    T sum = 0;
+    for (const RankReport& rr : r.perRank) {
+        if constexpr (std::is_same_v<T, double>) {
+            sum += rr.stats.Measure(key);
+        } else {
+            sum += rr.stats.Count(key);
+        }
+    }
+    return sum;
+}
+
 }  // namespace
+
+StatList KindStats(const TraceCounters& c) { return Collect(kKindStats, c); }
 
 void DescribeScene(const Scene& scene, RunReport& report) {
     report.scene = scene.path;
@@ -75,40 +128,21 @@ std::string StatsJson(const RunReport& r) {
     w.Field("cones", r.cones);
     w.Field("degenerate_left_out", r.degenerate);
     w.EndObject();
-    w.Key("rays").BeginObject();
-    w.Field("primary", r.stats.eye.rays);
-    w.Field("primary_hit", r.stats.primaryHit);
-    w.Field("shadow", r.stats.shadow.rays);
-    w.Field("shadow_blocked", r.stats.shadowBlocked);
-    w.Field("secondary", r.stats.secondary.rays);
-    w.Field("secondary_hit", r.stats.secondaryHit);
-    w.Field("reflected", r.stats.reflected);
-    w.Field("refracted", r.stats.refracted);
-    w.Field("total", nRays);
-    w.EndObject();
+    WriteObject(w, "rays", Collect(kRayStats, r.stats));
     if (r.error) {
         w.Key("error").BeginObject();
-        w.Field("reference", r.options.referenceExr);
+        w.Field("reference", r.settings.referenceExr);
         w.Field("rmse", r.error->rmse);
         w.Field("max_abs", r.error->maxAbs);
         w.Field("psnr_db", r.error->psnrDb);
         w.EndObject();
     }
-    w.Key("saved").BeginObject();
-    w.Field("shadow_rays_light_behind", r.stats.shadowsBehind);
-    w.Field("rays_below_cutoff", r.stats.cutoffSaved);
-    w.Field("eye_rays_adaptive_sampling", r.stats.adaptiveSaved);
-    w.EndObject();
-    w.Key("intersections").BeginObject();
-    w.Field("attempted", total.attempted);
-    w.Field("avoided", total.avoided);
-    w.Field("total", iTot);
-    w.Field("skipped_by_marks", total.skippedByMarks);
-    w.EndObject();
+    WriteObject(w, "saved", Collect(kSavedStats, r.stats));
+    WriteObject(w, "intersections", Collect(kIntersectionStats, total));
     w.Key("per_kind").BeginObject();
-    KindCounters(w, "eye", r.stats.eye);
-    KindCounters(w, "shadow", r.stats.shadow);
-    KindCounters(w, "secondary", r.stats.secondary);
+    WriteObject(w, "eye", KindStats(r.stats.eye));
+    WriteObject(w, "shadow", KindStats(r.stats.shadow));
+    WriteObject(w, "secondary", KindStats(r.stats.secondary));
     w.EndObject();
     w.Field("objects_per_ray", Ratio(double(total.attempted), double(nRays)));
     w.Field("hit_ratio_pct", 100.0 * Ratio(double(total.testHits), double(iTot)));
@@ -138,11 +172,13 @@ std::string StatsJson(const RunReport& r) {
     const MpiReport& m = r.mpi;
     uint64_t messages = m.messages, bytes = m.bytes;
     if (!m.distributed) {
-        for (const RankReport& rr : r.perRank) {
-            messages += rr.messagesSent;
-            bytes += rr.bytesSent;
-        }
+        messages += SumOverRanks<uint64_t>(r, "messages_sent");
+        bytes += SumOverRanks<uint64_t>(r, "bytes_sent");
     }
+    const double cpuSeconds = SumOverRanks<double>(r, "cpu_s");
+    const double idleCpuSeconds = SumOverRanks<double>(r, "idle_cpu_s");
+    const uint64_t cacheHits = SumOverRanks<uint64_t>(r, "cache_hits");
+    const uint64_t cacheMisses = SumOverRanks<uint64_t>(r, "cache_misses");
     w.Field("messages", messages);
     w.Field("bytes", bytes);
     w.Field("hops", m.hops);
@@ -158,14 +194,14 @@ std::string StatsJson(const RunReport& r) {
         w.Field("aus_empty", uint64_t(m.aus - m.ausUsed));
         w.Field("messages_per_ray", Ratio(double(m.messages), double(r.stats.Total().rays)));
         w.Field("hops_per_message", Ratio(double(m.hops), double(m.messages)));
-        w.Field("cpu_s", m.cpuSeconds);
-        w.Field("idle_cpu_s", m.idleCpuSeconds);
-        w.Field("idle_cpu_share", Ratio(m.idleCpuSeconds, m.cpuSeconds));
+        w.Field("cpu_s", cpuSeconds);
+        w.Field("idle_cpu_s", idleCpuSeconds);
+        w.Field("idle_cpu_share", Ratio(idleCpuSeconds, cpuSeconds));
         w.Key("cache").BeginObject();
         w.Field("cells", uint64_t(m.cacheCells));
-        w.Field("hits", m.cacheHits);
-        w.Field("misses", m.cacheMisses);
-        w.Field("hit_ratio", Ratio(double(m.cacheHits), double(m.cacheHits + m.cacheMisses)));
+        w.Field("hits", cacheHits);
+        w.Field("misses", cacheMisses);
+        w.Field("hit_ratio", Ratio(double(cacheHits), double(cacheHits + cacheMisses)));
         w.EndObject();
         if (m.hotSlicesAsked > 0) {
             // The slices whose faces the AUs reported most (--hot-slices).
@@ -211,40 +247,7 @@ std::string StatsJson(const RunReport& r) {
         w.BeginObject();
         w.Field("rank", rr.rank);
         w.Field("role", rr.role);
-        w.Field("rays", rr.rays);
-        w.Field("requests_served", rr.requestsServed);
-        w.Field("messages_sent", rr.messagesSent);
-        w.Field("bytes_sent", rr.bytesSent);
-        w.Field("busy_s", rr.busySeconds);
-        if (m.distributed) {
-            w.Field("idle_s", rr.idleSeconds);
-            w.Field("cpu_s", rr.cpuSeconds);
-            w.Field("idle_cpu_s", rr.idleCpuSeconds);
-            w.Field("own_messages", rr.ownMessages);
-            w.Field("own_bytes", rr.ownBytes);
-            w.Field("forwards", rr.forwards);
-            w.Field("start_rays", rr.startRays);
-            w.Field("requests_sent", rr.requestsSent);
-            w.Field("requests_local", rr.localRequests);
-            w.Field("request_messages", rr.requestMessages);
-            w.Field("tests", rr.tests);
-            w.Field("steps", rr.steps);
-            w.Key("queues").BeginObject();
-            w.Field("input_max", rr.inputQueueMax);
-            w.Field("input_mean", rr.inputQueueMean);
-            w.Field("wait_max", rr.waitQueueMax);
-            w.Field("wait_mean", rr.waitQueueMean);
-            w.Field("requests_max", rr.requestQueueMax);
-            w.Field("requests_mean", rr.requestQueueMean);
-            w.EndObject();
-            w.Field("au_faces", rr.auFaces);
-            w.Field("au_slices", rr.auSlices);
-            w.Field("au_bytes", rr.auBytes);
-            w.Field("cache_hits", rr.cacheHits);
-            w.Field("cache_misses", rr.cacheMisses);
-            w.Field("box_requests", rr.boxRequests);
-            w.Field("boxes_served", rr.boxesServed);
-        }
+        rr.stats.WriteFields(w);
         w.EndObject();
     }
     w.EndArray();
@@ -291,6 +294,10 @@ std::string SummaryText(const RunReport& r) {
     out << line;
     if (r.mpi.distributed) {
         const MpiReport& m = r.mpi;
+        const double cpuSeconds = SumOverRanks<double>(r, "cpu_s");
+        const double idleCpuSeconds = SumOverRanks<double>(r, "idle_cpu_s");
+        const uint64_t cacheHits = SumOverRanks<uint64_t>(r, "cache_hits");
+        const uint64_t cacheMisses = SumOverRanks<uint64_t>(r, "cache_misses");
         std::snprintf(line, sizeof line,
                       "  mpi: %s, %s roles, %s; %llu messages end to end (%.3f per ray), %.1f MB, "
                       "%.2f hops each\n",
@@ -301,13 +308,13 @@ std::string SummaryText(const RunReport& r) {
         std::snprintf(line, sizeof line,
                       "  load imbalance (max / mean): PU rays %.2f, AU requests %.2f; CPU %.2f s, "
                       "%.1f%% of it waiting\n",
-                      m.imbalancePu, m.imbalanceAu, m.cpuSeconds,
-                      100.0 * Ratio(m.idleCpuSeconds, m.cpuSeconds));
+                      m.imbalancePu, m.imbalanceAu, cpuSeconds,
+                      100.0 * Ratio(idleCpuSeconds, cpuSeconds));
         out << line;
         if (m.cacheCells > 0) {
             std::snprintf(line, sizeof line, "  cell cache: %d boxes a PU, hit ratio %.3f (%llu hits, %llu misses)\n",
-                          m.cacheCells, Ratio(double(m.cacheHits), double(m.cacheHits + m.cacheMisses)),
-                          (unsigned long long)m.cacheHits, (unsigned long long)m.cacheMisses);
+                          m.cacheCells, Ratio(double(cacheHits), double(cacheHits + cacheMisses)),
+                          (unsigned long long)cacheHits, (unsigned long long)cacheMisses);
             out << line;
         }
         if (m.hotSlicesAsked > 0 && !m.hotSlices.empty()) {
@@ -334,8 +341,10 @@ std::string SummaryText(const RunReport& r) {
             double busy = 0, cpu = 0;
             for (const RankReport& rr : r.perRank) {
                 if (rr.role != role) continue;
-                ++n, rays += rr.rays, sent += rr.requestsSent, served += rr.requestsServed;
-                msgs += rr.messagesSent, busy += rr.busySeconds, cpu += rr.cpuSeconds;
+                const StatList& st = rr.stats;
+                ++n, rays += st.Count("rays"), sent += st.Count("requests_sent");
+                served += st.Count("requests_served"), msgs += st.Count("messages_sent");
+                busy += st.Measure("busy_s"), cpu += st.Measure("cpu_s");
             }
             std::snprintf(line, sizeof line, "  %-10s %5llu %9llu %9llu %9llu %9llu %14.3f %8.3f\n",
                           role.c_str(), (unsigned long long)n, (unsigned long long)rays,
@@ -345,11 +354,13 @@ std::string SummaryText(const RunReport& r) {
         }
         out << "  rank role          rays  requests sent served  messages   busy s   idle s    cpu s\n";
         for (const RankReport& rr : r.perRank) {
+            const StatList& st = rr.stats;
             std::snprintf(line, sizeof line, "  %4d %-10s %9llu %9llu %9llu %9llu %8.3f %8.3f %8.3f\n",
-                          rr.rank, rr.role.c_str(), (unsigned long long)rr.rays,
-                          (unsigned long long)rr.requestsSent, (unsigned long long)rr.requestsServed,
-                          (unsigned long long)rr.messagesSent, rr.busySeconds, rr.idleSeconds,
-                          rr.cpuSeconds);
+                          rr.rank, rr.role.c_str(), (unsigned long long)st.Count("rays"),
+                          (unsigned long long)st.Count("requests_sent"),
+                          (unsigned long long)st.Count("requests_served"),
+                          (unsigned long long)st.Count("messages_sent"), st.Measure("busy_s"),
+                          st.Measure("idle_s"), st.Measure("cpu_s"));
             out << line;
         }
         if (!m.model.empty()) {
@@ -365,7 +376,7 @@ std::string SummaryText(const RunReport& r) {
     }
     if (r.error) {
         std::snprintf(line, sizeof line, "  error against %s: RMSE %.5f, max %.4f, PSNR %.2f dB\n",
-                      r.options.referenceExr.c_str(), r.error->rmse, r.error->maxAbs,
+                      r.settings.referenceExr.c_str(), r.error->rmse, r.error->maxAbs,
                       r.error->psnrDb);
         out << line;
     }

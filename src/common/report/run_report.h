@@ -10,29 +10,18 @@
 
 #include "common/factory/accel_factory.h"
 #include "common/image/image_error.h"
-#include "common/options.h"
 #include "common/render/render.h"
 #include "common/geometry/scene.h"
+#include "common/util/stats.h"
 
 namespace setmpi {
 
+// One rank's statistics, as the per_rank entries of the JSON list them (the registry of what a
+// rank counted is in app/rank_totals.cpp; the summary reads them by name).
 struct RankReport {
     int rank = 0;
     std::string role;
-    uint64_t rays = 0;
-    uint64_t requestsServed = 0;
-    uint64_t messagesSent = 0;  // point-to-point sends, its own and forwards
-    uint64_t bytesSent = 0;
-    double busySeconds = 0.0;
-    // The distributed run (issue 5).
-    double idleSeconds = 0.0, cpuSeconds = 0.0, idleCpuSeconds = 0.0;
-    uint64_t ownMessages = 0, ownBytes = 0, forwards = 0;
-    uint64_t startRays = 0, requestsSent = 0, localRequests = 0, requestMessages = 0;
-    uint64_t tests = 0, steps = 0;
-    uint64_t inputQueueMax = 0, waitQueueMax = 0, requestQueueMax = 0;
-    double inputQueueMean = 0, waitQueueMean = 0, requestQueueMean = 0;
-    uint64_t auFaces = 0, auBytes = 0, auSlices = 0;
-    uint64_t cacheHits = 0, cacheMisses = 0, boxRequests = 0, boxesServed = 0;
+    StatList stats;  // "rays", "requests_served", "messages_sent", ..., "busy_s", ...
 };
 
 struct LinkReport {
@@ -50,8 +39,6 @@ struct MpiReport {
     std::vector<LinkReport> links;
     int aus = 0, ausUsed = 0;
     int cacheCells = 0;
-    double cpuSeconds = 0, idleCpuSeconds = 0;  // over all ranks; the part spent waiting
-    uint64_t cacheHits = 0, cacheMisses = 0;
     // --hot-slices: the slices whose faces the AUs reported most, hottest first, and the
     // candidates over all slices.
     struct HotSlice {
@@ -73,6 +60,11 @@ struct MpiReport {
     double modelHereSeconds = 0;       // this run predicted on that machine
 };
 
+// What the report needs of the command line (filled by the program, src/app).
+struct ReportSettings {
+    std::string referenceExr;  // --reference: the error section names it
+};
+
 struct RunReport {
     std::string scene;
     std::string accel;
@@ -89,12 +81,15 @@ struct RunReport {
     MpiReport mpi;
     StructureFacts structure;
     std::vector<std::string> argv;
-    Options options;
+    ReportSettings settings;
     std::optional<ImageError> error;  // against --reference
 };
 
 // Fills the scene-derived fields (path, primitive counts).
 void DescribeScene(const Scene& scene, RunReport& report);
+
+// The statistics of one accelerator walk kind (the per_kind objects), in their JSON order.
+StatList KindStats(const TraceCounters& c);
 
 std::string StatsJson(const RunReport& report);
 std::string SummaryText(const RunReport& report);
