@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/util/check.h"
 #include "common/util/errors.h"
 #include "dist/hypercube.h"
 
@@ -78,6 +79,10 @@ RankLayout RankLayout::Make(int size, const DistributedOptions& o) {
         l.controller = 0;
         l.roles[0] |= kRoleController;
     }
+    // Every layout has a PU and an AU, and AU number i is rank aus[i] both ways round.
+    CHECK(!l.pus.empty());
+    CHECK(!l.aus.empty());
+    for (size_t i = 0; i < l.aus.size(); ++i) CHECK_EQ(l.auIndex[size_t(l.aus[i])], int(i));
     return l;
 }
 

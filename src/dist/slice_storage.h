@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "common/util/check.h"
+
 namespace setmpi {
 
 enum class StorageScheme { kConsecutive, kInterleaved };
@@ -31,8 +33,12 @@ public:
     uint32_t IndexOf(uint64_t g) const { return uint32_t(g - offset_[AxisOf(g)]); }
     // The unit holding slice g of the sequence.
     int AuOf(uint64_t g) const {
-        return scheme_ == StorageScheme::kConsecutive ? int(g / perAu_)
-                                                      : int((g % uint64_t(nAus_)) * uint64_t(k_) % uint64_t(nAus_));
+        DCHECK_LT(g, total_);
+        const int au = scheme_ == StorageScheme::kConsecutive
+                           ? int(g / perAu_)
+                           : int((g % uint64_t(nAus_)) * uint64_t(k_) % uint64_t(nAus_));
+        DCHECK_LT(au, nAus_);
+        return au;
     }
     // Calls f(au) once for every unit holding a slice of [g0, g1] of the sequence.
     template <typename F>
