@@ -13,6 +13,7 @@
 
 namespace setmpi {
 
+// What one AU counted (reported by the rows of kRankStats, app/rank_totals.cpp).
 struct AuRoleCounters {
     AuCounters store;          // requests served, steps, faces rejected, candidates sent
     uint64_t messages = 0;     // request messages answered

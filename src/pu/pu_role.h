@@ -23,7 +23,8 @@
 
 namespace setmpi {
 
-// What one PU counted (reduced to the host at the end).
+// What one PU counted (reduced to the host at the end as plain data; a field is reported by
+// its row in kRankStats, app/rank_totals.cpp).
 struct PuCounters {
     uint64_t startRays = 0;       // trees traced
     uint64_t requests = 0;        // <ray, window> requests sent to AUs
