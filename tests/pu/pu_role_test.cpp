@@ -1,8 +1,9 @@
-// The PU role (src/pu/pu_role.cpp) on its own: the test plays the host on rank 0 of an
-// in-process hypercube (tests/support/inproc_transport.h), AUs answer on ranks 1 and 2, the PU
-// on rank 3 asks for work, traces the start rays it is given, asks the AU for object lists and
-// sends back one result per start ray (through rank 1, which forwards). The results must equal the single-process renderer's
-// with SET, and the PU's counters must count what it did.
+// The PU role (src/pu/pu_role.cpp) on its own: on an in-process hypercube
+// (tests/support/inproc_transport.h) the test plays the host on rank 0 and the ranks' loop,
+// AUs answer on ranks 1 and 2, and the PU on rank 3 asks for work, traces the start rays it is
+// given, asks the AUs for object lists and sends back one result per start ray (through rank
+// 1, which forwards). The results must equal the single-process renderer's with SET, and the
+// PU's counters must count what it did.
 #include "pu/pu_role.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,8 @@
 #include "common/factory/accel_factory.h"
 #include "common/render/render.h"
 #include "common/scene/setup.h"
+#include "au/au_role.h"
+#include "au/au_store.h"
 #include "host/set_distribution.h"
 #include "support/inproc_transport.h"
 
@@ -50,6 +53,63 @@ FrameSpec FrameOf(const Scene& scene, const Options& o) {
     return f;
 }
 
+// The AUs and the PU, made from the distribution as the program makes them, each rank's
+// messages handed to its role here (the test is the ranks' loop).
+struct Rank {
+    std::unique_ptr<AuStore> store;
+    std::unique_ptr<AuRole> au;
+    std::unique_ptr<PuSetView> view;
+    std::unique_ptr<PuRole> pu;
+    bool stopped = false;
+};
+
+Rank MakeAu(Router& router, const RankLayout& layout, const Options& o, SetDistribution& parts) {
+    Rank r;
+    const int unit = layout.auIndex[size_t(router.Rank())];
+    const BrickSizing sizing =
+        o.brickGrid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
+    r.store = std::make_unique<AuStore>(std::move(parts.facesPerAu[size_t(unit)]), parts.box,
+                                        parts.scale, sizing);
+    r.au = std::make_unique<AuRole>(router, *r.store);
+    return r;
+}
+
+Rank MakePu(Router& router, const RankLayout& layout, const Options& o, const Scene& scene,
+            const FrameSpec& frame, const SetDistribution& parts) {
+    Rank r;
+    r.view = std::make_unique<PuSetView>(scene, parts.box, parts.scale, parts.positions,
+                                         parts.pieces, parts.extents, o.marking, parts.storage);
+    r.view->firstWindow = o.dist.firstWindow;
+    r.view->unitBoxes = parts.unitBoxes;
+    r.pu = std::make_unique<PuRole>(router, layout, o, scene, frame, *r.view, nullptr);
+    return r;
+}
+
+// Receives what came to the rank, hands it to its role, lets the role work.
+bool StepRank(Router& router, Rank& r) {
+    bool did = false;
+    std::vector<char> m;
+    while (router.Receive(m)) {
+        did = true;
+        const uint16_t type = HeaderOf(m).type;
+        if (type == kMsgStop) {
+            r.stopped = true;
+        } else if (r.au && type == kMsgListRequest) {
+            r.au->OnRequests(std::move(m));
+        } else if (r.pu && type == kMsgWork) {
+            r.pu->OnWork(m);
+        } else if (r.pu && type == kMsgListReply) {
+            r.pu->OnReply(m);
+        } else {
+            ADD_FAILURE() << "rank " << router.Rank() << " got a " << MsgTypeName(type);
+        }
+    }
+    if (r.stopped) return did;
+    if (r.au) did |= r.au->Serve();
+    if (r.pu) did |= r.pu->Step();
+    return did;
+}
+
 // The host's part, by hand: the first work request gets `first` start rays, later ones what
 // is left in ranges of `chunk`, then an empty range; once every result is in, stop.
 PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk) {
@@ -61,19 +121,14 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
     testutil::InProcNetwork net(kRanks);
     std::vector<std::unique_ptr<testutil::InProcTransport>> transports;
     std::vector<std::unique_ptr<Router>> routers;
-    std::vector<SetDistribution> parts;
     for (int r = 0; r < kRanks; ++r) {
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
-        parts.push_back(DistributeSet(scene, o, int(layout.aus.size())));
     }
-    std::vector<RankRoles> aus;
-    for (int r : layout.aus) {
-        aus.push_back(MakeRankRoles(*routers[size_t(r)], layout, o, scene, frame, parts[size_t(r)],
-                                    nullptr, nullptr));
-    }
-    RankRoles pu = MakeRankRoles(*routers[kPu], layout, o, scene, frame, parts[kPu], nullptr, nullptr);
-    EXPECT_TRUE(pu.pu && !pu.au && !pu.host);
+    SetDistribution parts = DistributeSet(scene, o, int(layout.aus.size()));
+    std::vector<Rank> ranks(kRanks);
+    for (int r : layout.aus) ranks[size_t(r)] = MakeAu(*routers[size_t(r)], layout, o, parts);
+    ranks[kPu] = MakePu(*routers[kPu], layout, o, scene, frame, parts);
     Router& host = *routers[kHost];
 
     PuRun run;
@@ -82,13 +137,14 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
     uint32_t next = 0, received = 0;
     bool stopped = false;
     auto allStopped = [&] {
-        bool all = pu.node->Stopped();
-        for (const RankRoles& a : aus) all &= a.node->Stopped();
-        return all;
+        for (int r = 1; r < kRanks; ++r) {
+            if (!ranks[size_t(r)].stopped) return false;
+        }
+        return true;
     };
     for (size_t idle = 0, round = 0; !allStopped(); ++round) {
-        bool did = pu.node->Step();
-        for (RankRoles& a : aus) did |= a.node->Step();
+        bool did = false;
+        for (int r = 1; r < kRanks; ++r) did |= StepRank(*routers[size_t(r)], ranks[size_t(r)]);
         std::vector<char> m;
         while (host.Receive(m)) {
             did = true;
@@ -122,9 +178,9 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
             break;
         }
     }
-    run.stats = pu.pu->Stats();
-    run.counters = pu.pu->Counters();
-    for (const RankRoles& a : aus) run.served += a.au->Counters().store.requests;
+    run.stats = ranks[kPu].pu->Stats();
+    run.counters = ranks[kPu].pu->Counters();
+    for (int r : layout.aus) run.served += ranks[size_t(r)].au->Counters().store.requests;
     return run;
 }
 
