@@ -12,7 +12,7 @@ endif()
 option(SET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SET_BUILD_TESTS "Build the unit and MPI tests" ON)
 option(SET_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
-option(SET_WITH_EMBREE "Build set_peers, the comparison against Embree 3 (tools/peers)" OFF)
+option(SET_WITH_EMBREE "Build set_peers, the comparison against Embree 3 (tools/peers), where Embree 3 is found" ON)
 option(SET_NATIVE "Compile for the build machine's CPU (-march=native; off: a binary for any x86-64)" ON)
 
 find_package(MPI REQUIRED COMPONENTS CXX)
@@ -91,24 +91,49 @@ file(GLOB SET_ROLE_SOURCES CONFIGURE_DEPENDS
 add_library(set_roles STATIC ${SET_ROLE_SOURCES})
 target_link_libraries(set_roles PUBLIC set_dist)
 
+# The command line (src/app/options.*) and each layer's settings made from it: no MPI, so the
+# unit tests link it.
+add_library(set_options STATIC
+  ${CMAKE_SOURCE_DIR}/src/app/options.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/settings.cpp)
+target_link_libraries(set_options PUBLIC set_common)
+
+# A rank's role map and its step (src/app/rank_roles.*, node.*): every role, over a Transport,
+# so one-process tests run whole distributed renders.
+add_library(set_node STATIC
+  ${CMAKE_SOURCE_DIR}/src/app/node.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/rank_roles.cpp)
+target_link_libraries(set_node PUBLIC set_roles set_options)
+
 # The program, with the only code that calls MPI (src/comm).
 file(GLOB SET_APP_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/app/*.cpp
   ${CMAKE_SOURCE_DIR}/src/comm/*.cpp)
+list(REMOVE_ITEM SET_APP_SOURCES
+  ${CMAKE_SOURCE_DIR}/src/app/options.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/settings.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/node.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/rank_roles.cpp)
 add_executable(set_mpi ${SET_APP_SOURCES})
-target_link_libraries(set_mpi PRIVATE set_roles MPI::MPI_CXX)
+target_link_libraries(set_mpi PRIVATE set_node MPI::MPI_CXX)
 set_target_properties(set_mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # An independent double-precision tracer of the SPD ray counts, its own code with nothing from
-# src/common, to check ours against (scripts/spd-reference, docs/spd-conventions.md).
+# src/common, to check ours against (scripts/check/spd-reference, docs/spd-conventions.md).
 add_executable(spd_reference ${CMAKE_SOURCE_DIR}/tools/spd_reference/spd_reference.cpp)
 target_link_libraries(spd_reference PRIVATE set_flags)
 set_target_properties(spd_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-# The peer comparison against Embree 3 (issue 6, section 5): only with -DSET_WITH_EMBREE=ON, so
-# the default build never needs Embree.
+# The peer comparison against Embree 3 (issue 6, section 5): built whenever Debian's
+# libembree-dev (Embree 3) is found, so its smoke test needs no second tree; -DSET_WITH_EMBREE=OFF
+# leaves it out. The rest of the build never needs Embree.
 if(SET_WITH_EMBREE)
-  add_subdirectory(tools/peers)
+  find_package(embree 3 CONFIG QUIET)
+  if(embree_FOUND)
+    add_subdirectory(tools/peers)
+  else()
+    message(STATUS "Embree 3 not found: set_peers (tools/peers) is not built")
+  endif()
 endif()
 
 if(SET_FUZZ)

@@ -11,10 +11,9 @@
 #include <vector>
 
 #include "common/util/check.h"
+#include "dist/dist_settings.h"
 
 namespace setmpi {
-
-enum class StorageScheme { kConsecutive, kInterleaved };
 
 class SliceStorage {
 public:

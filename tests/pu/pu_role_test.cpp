@@ -18,6 +18,8 @@
 #include "common/scene/setup.h"
 #include "au/au_role.h"
 #include "au/au_store.h"
+#include "app/options.h"
+#include "app/settings.h"
 #include "host/set_distribution.h"
 #include "support/inproc_transport.h"
 
@@ -81,7 +83,8 @@ Rank MakePu(Router& router, const RankLayout& layout, const Options& o, const Sc
                                          parts.pieces, parts.extents, o.marking, parts.storage);
     r.view->firstWindow = o.dist.firstWindow;
     r.view->unitBoxes = parts.unitBoxes;
-    r.pu = std::make_unique<PuRole>(router, layout, o, scene, frame, *r.view, nullptr);
+    r.pu = std::make_unique<PuRole>(router, layout, RoleSettingsOf(o), scene, frame, *r.view,
+                                    nullptr);
     return r;
 }
 
@@ -125,7 +128,7 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
     }
-    SetDistribution parts = DistributeSet(scene, o, int(layout.aus.size()));
+    SetDistribution parts = DistributeSet(scene, SetOptionsOf(o), o.dist, int(layout.aus.size()));
     std::vector<Rank> ranks(kRanks);
     for (int r : layout.aus) ranks[size_t(r)] = MakeAu(*routers[size_t(r)], layout, o, parts);
     ranks[kPu] = MakePu(*routers[kPu], layout, o, scene, frame, parts);
@@ -192,12 +195,12 @@ struct Single {
 Single RenderSingle(const Scene& scene, const Options& o) {
     const FrameSpec frame = FrameOf(scene, o);
     StructureFacts facts;
-    const auto accel = MakeAccelerator(scene, o, facts);
+    const auto accel = MakeAccelerator(scene, AccelSettingsOf(o), facts);
     Single s;
     s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
     std::vector<int> rows;
     for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
-    Renderer(scene, *accel, o, frame).RenderRows(rows, s.buffers, s.stats, nullptr);
+    Renderer(scene, *accel, RenderSettingsOf(o), frame).RenderRows(rows, s.buffers, s.stats, nullptr);
     return s;
 }
 
@@ -205,7 +208,7 @@ class PuRoleTest : public ::testing::Test {
 protected:
     void SetUp() override {
         options_ = TestOptions();
-        scene_ = PrepareScene(options_).scene;
+        scene_ = PrepareScene(SceneSettingsOf(options_)).scene;
         scene_.camera.width = scene_.camera.height = 16;  // a small SPD corner grid
         single_ = RenderSingle(scene_, options_);
     }

@@ -1,0 +1,569 @@
+#include "app/options.h"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "common/util/errors.h"
+#include "set_git_commit.h"
+#include "common/set/marks.h"
+
+namespace setmpi {
+namespace {
+
+// One command-line option: how it is written, its argument, default and meaning.
+struct OptionSpec {
+    std::string names;  // "-o, --output" style: the first long or short name is matched
+    std::string arg;    // empty: a flag
+    std::string defaultValue;
+    std::string help;
+    std::function<void(Options&, const std::string& name, const std::string& value)> apply;
+};
+
+[[noreturn]] void Bad(const std::string& option, const std::string& value,
+                      const std::string& expected) {
+    throw UsageError("option " + option + ": '" + value + "' is not " + expected);
+}
+
+double ParseDouble(const std::string& option, const std::string& s) {
+    double v = 0.0;
+    const char* end = s.data() + s.size();
+    auto [p, ec] = std::from_chars(s.data(), end, v);
+    if (ec != std::errc() || p != end || !std::isfinite(v)) Bad(option, s, "a finite number");
+    return v;
+}
+
+// A finite number in [lo, hi].
+double ParseDoubleIn(const std::string& option, const std::string& s, double lo, double hi) {
+    const double v = ParseDouble(option, s);
+    if (v < lo || v > hi) {
+        Bad(option, s, "a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return v;
+}
+
+int64_t ParseInt(const std::string& option, const std::string& s, int64_t lo, int64_t hi) {
+    int64_t v = 0;
+    const char* end = s.data() + s.size();
+    auto [p, ec] = std::from_chars(s.data(), end, v);
+    if (ec != std::errc() || p != end || v < lo || v > hi) {
+        Bad(option, s, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return v;
+}
+
+std::vector<double> ParseList(const std::string& option, const std::string& s, size_t nMin,
+                              size_t nMax) {
+    std::vector<double> out;
+    std::stringstream ss(s);
+    std::string part;
+    while (std::getline(ss, part, ',')) out.push_back(ParseDouble(option, part));
+    if (out.size() < nMin || out.size() > nMax || s.empty() || s.back() == ',') {
+        Bad(option, s,
+            nMin == nMax ? std::to_string(nMin) + " comma-separated numbers"
+                         : std::to_string(nMin) + " to " + std::to_string(nMax) +
+                               " comma-separated numbers");
+    }
+    return out;
+}
+
+DVec3 ParseVec3(const std::string& option, const std::string& s) {
+    auto v = ParseList(option, s, 3, 3);
+    return DVec3(v[0], v[1], v[2]);
+}
+
+void ParseWxH(const std::string& option, const std::string& s, int& w, int& h) {
+    const size_t x = s.find('x');
+    if (x == std::string::npos) Bad(option, s, "WxH (for example 512x512)");
+    w = int(ParseInt(option, s.substr(0, x), 1, 1 << 16));
+    h = int(ParseInt(option, s.substr(x + 1), 1, 1 << 16));
+}
+
+const std::vector<OptionSpec>& Specs() {
+    static const std::vector<OptionSpec> specs = {
+        {"-o, --output", "FILE.exr", "SCENE-STEM.exr in the current folder",
+         "output image (OpenEXR, linear RGB; depth in --mode primary)",
+         [](Options& o, auto&, auto& v) { o.outputExr = v; }},
+        {"--preview", "FILE.png", "beside the EXR", "tone-mapped sRGB PNG preview",
+         [](Options& o, auto&, auto& v) { o.previewPng = v; }},
+        {"--res", "WxH", "the scene's resolution (512x512 with --spd)",
+         "image size in pixels",
+         [](Options& o, auto& n, auto& v) {
+             int w, h;
+             ParseWxH(n, v, w, h);
+             o.width = w;
+             o.height = h;
+         }},
+        {"--spp", "N", "1", "samples per pixel",
+         [](Options& o, auto& n, auto& v) { o.spp = int(ParseInt(n, v, 1, 4096)); }},
+        {"--spd", "", "off",
+         "the SPD testing procedure: 512x512 from a 513x513 grid of corner rays, depth 5",
+         [](Options& o, auto&, auto&) { o.spd = true; }},
+        {"--fov", "edges|centers", "edges",
+         "with --spd: the angle spans the outer ray grid (edges) or the outer pixel centres",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "edges") o.fov = FovConvention::kEdges;
+             else if (v == "centers") o.fov = FovConvention::kCenters;
+             else Bad(n, v, "edges or centers");
+         }},
+        {"--mode", "shade|primary|secondary", "shade",
+         "full shading; the nearest hit of one ray per pixel; or per pixel a random ray and "
+         "shadow rays from the eye ray's hit (the last two are traversal benchmarks)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "shade") o.mode = Mode::kShade;
+             else if (v == "primary") o.mode = Mode::kPrimary;
+             else if (v == "secondary") o.mode = Mode::kSecondary;
+             else Bad(n, v, "shade, primary or secondary");
+         }},
+        {"--hits", "FILE.bin", "none",
+         "with --mode primary or --spd: the hit map (interface.md format); with --mode "
+         "secondary the hits of the random rays",
+         [](Options& o, auto&, auto& v) { o.hitsPath = v; }},
+        {"--stats", "FILE.json", "none", "statistics as JSON",
+         [](Options& o, auto&, auto& v) { o.statsPath = v; }},
+        {"--accel", "set|octree|classical", "set",
+         "acceleration structure: SET, Glassner octree, brute force",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "set") o.accel = AccelKind::kSet;
+             else if (v == "octree") o.accel = AccelKind::kOctree;
+             else if (v == "classical") o.accel = AccelKind::kClassical;
+             else Bad(n, v, "set, octree or classical");
+         }},
+        {"--cells", "N|NxM", "8x8", "SET cells per slice with --cell-size count",
+         [](Options& o, auto& n, auto& v) {
+             if (v.find('x') != std::string::npos) {
+                 ParseWxH(n, v, o.cellsX, o.cellsY);
+             } else {
+                 o.cellsX = o.cellsY = int(ParseInt(n, v, 1, 1 << 16));
+             }
+         }},
+        {"--cell-size", "count|fixed|varying", "varying",
+         "SET cell sizing: N x M per slice (--cells), one size for all, or per slice (5.6.1)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "count") o.cellSizing = CellSizing::kCount;
+             else if (v == "fixed") o.cellSizing = CellSizing::kFixed;
+             else if (v == "varying") o.cellSizing = CellSizing::kVarying;
+             else Bad(n, v, "count, fixed or varying");
+         }},
+        {"--walk", "bricks|slices", "bricks",
+         "SET traversal: the slices' faces gathered into boxes (fast), or slice by slice (5.4.3)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "bricks") o.setWalk = SetWalk::kBricks;
+             else if (v == "slices") o.setWalk = SetWalk::kSlices;
+             else Bad(n, v, "bricks or slices");
+         }},
+        {"--brick-grid", "auto|coarse|fine", "auto",
+         "SET brick walk: the grid of boxes, chosen per scene by tracing a sample of rays "
+         "through both, or forced",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "auto") o.brickGrid = BrickGrid::kAuto;
+             else if (v == "coarse") o.brickGrid = BrickGrid::kCoarse;
+             else if (v == "fine") o.brickGrid = BrickGrid::kFine;
+             else Bad(n, v, "auto, coarse or fine");
+         }},
+        {"--marking", "cubical|LIST|all", "cubical",
+         "SET marks beyond cubical extents, LIST of: sphere (central slices, 6.2, corrected), "
+         "plane (1T/2T/12T sides and the Lemma 19 filter, 6.3), new (7.16: planar primitives "
+         "marked on the boxes they pass through)",
+         [](Options& o, auto& n, auto& v) {
+             if (!ParseMarking(v, o.marking)) {
+                 Bad(n, v, "cubical, all, or a comma list of sphere, plane and new");
+             }
+         }},
+        {"--packets", "on|off", kPacketsByDefault ? "on" : "off (a build without AVX)",
+         "SET brick walk: eye rays and their shadow rays walk the boxes in packets (4 x 4 "
+         "pixels; 16, 8 or 4 rays as the build's vectors hold), each box read once for all "
+         "(the hits are the same; steps count a packet's box once)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "on") o.packets = true;
+             else if (v == "off") o.packets = false;
+             else Bad(n, v, "on or off");
+         }},
+        {"--no-blank-bypass", "", "bypass on",
+         "SET slice walk: no octree marking of blank volumes (dissertation 5.5.3)",
+         [](Options& o, auto&, auto&) { o.blankBypass = false; }},
+        {"--no-column-skip", "", "skip on",
+         "SET slice walk: every slice, without the column index that skips empty ones",
+         [](Options& o, auto&, auto&) { o.columnSkip = false; }},
+        {"--trace-pixel", "X,Y", "none",
+         "print the walk of pixel (X, Y)'s eye ray (boxes or slices, faces, marks, tests) and stop",
+         [](Options& o, auto& n, auto& v) {
+             auto c = ParseList(n, v, 2, 2);
+             if (c[0] < 0 || c[1] < 0 || c[0] != std::floor(c[0]) || c[1] != std::floor(c[1])) {
+                 Bad(n, v, "two non-negative pixel coordinates X,Y");
+             }
+             o.tracePixel = std::make_pair(int(c[0]), int(c[1]));
+         }},
+        {"--octree-height", "H", "10", "octree: maximum height (0: one leaf)",
+         [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},
+        {"--octree-bucket", "N", "8", "octree: split a node holding more than N objects",
+         [](Options& o, auto& n, auto& v) { o.octreeBucket = int(ParseInt(n, v, 1, 1 << 20)); }},
+        {"--octree-min-voxel", "F", "1e-4",
+         "octree: smallest voxel edge, as a fraction of the root's edge",
+         [](Options& o, auto& n, auto& v) {
+             o.octreeMinVoxel = ParseDouble(n, v);
+             if (!(o.octreeMinVoxel > 0 && o.octreeMinVoxel <= 1)) Bad(n, v, "in (0, 1]");
+         }},
+        {"--shadow-normal", "facing|outward", "facing",
+         "the normal whose N.L > 0 lets a hit on a transmitter cast a shadow ray: facing the "
+         "arriving ray, or outward also for hits from inside",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "facing") o.shadowNormal = ShadowNormal::kFacing;
+             else if (v == "outward") o.shadowNormal = ShadowNormal::kOutward;
+             else Bad(n, v, "facing or outward");
+         }},
+        {"--scale", "S", "1",
+         "scale the whole scene (geometry, camera, lights) by S > 0 at load, in double",
+         [](Options& o, auto& n, auto& v) {
+             o.scale = ParseDouble(n, v);
+             if (!(o.scale > 0.0) || o.scale > 1e20 || o.scale < 1e-20) {
+                 Bad(n, v, "a number in [1e-20, 1e20]");
+             }
+         }},
+        {"--translate", "X,Y,Z", "0,0,0",
+         "move the whole scene by (X, Y, Z) at load, after --scale (numerical stress tests)",
+         [](Options& o, auto& n, auto& v) {
+             auto c = ParseList(n, v, 3, 3);
+             o.translate = DVec3(c[0], c[1], c[2]);
+         }},
+        {"--reference", "FILE.exr", "none",
+         "report the image's error against this EXR (RMSE, largest difference, PSNR) in the "
+         "statistics and the summary; the same --res",
+         [](Options& o, auto&, auto& v) { o.referenceExr = v; }},
+        {"--aov", "cost", "none",
+         "add EXR channels cost.tests, cost.steps and cost.candidates (per pixel: intersection "
+         "tests, slices or boxes stepped, candidates met, over its whole ray tree) and PNG heat "
+         "maps of them beside the preview",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "cost") o.aovCost = true;
+             else Bad(n, v, "cost");
+         }},
+        {"--cutoff", "W", "0 (off)",
+         "stop a branch of the intensity tree whose weight in the pixel falls below W "
+         "(adaptive tree depth; not with --spd)",
+         [](Options& o, auto& n, auto& v) { o.cutoff = float(ParseDoubleIn(n, v, 0.0, 1.0)); }},
+        {"--adaptive", "TOL", "0 (off)",
+         "with --spp N: trace 4 samples of a pixel, and the other N - 4 only where they differ "
+         "by more than TOL in some channel (not with --spd)",
+         [](Options& o, auto& n, auto& v) { o.adaptive = float(ParseDoubleIn(n, v, 0.0, 1e30)); }},
+        {"--max-depth", "D", "5", "maximum depth of the intensity tree (eye ray = 1)",
+         [](Options& o, auto& n, auto& v) { o.maxDepth = int(ParseInt(n, v, 1, 64)); }},
+        {"--two-sided", "none|patches|all", "none",
+         "make pp patches, or everything, two-sided (transmitters always are)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "none") o.twoSided = TwoSided::kNone;
+             else if (v == "patches") o.twoSided = TwoSided::kPatches;
+             else if (v == "all") o.twoSided = TwoSided::kAll;
+             else Bad(n, v, "none, patches or all");
+         }},
+        {"--half", "", "off", "write the EXR in half floats instead of floats",
+         [](Options& o, auto&, auto&) { o.halfFloat = true; }},
+        {"--from", "X,Y,Z", "the scene's", "camera position",
+         [](Options& o, auto& n, auto& v) { o.from = ParseVec3(n, v); }},
+        {"--at", "X,Y,Z", "the scene's", "point at the image centre",
+         [](Options& o, auto& n, auto& v) { o.at = ParseVec3(n, v); }},
+        {"--up", "X,Y,Z", "the scene's", "camera up vector",
+         [](Options& o, auto& n, auto& v) {
+             o.up = ParseVec3(n, v);
+             if (glm::length(*o.up) == 0.0) Bad(n, v, "a non-zero vector");
+         }},
+        {"--angle", "DEG", "the scene's", "vertical view angle in degrees",
+         [](Options& o, auto& n, auto& v) {
+             o.angle = ParseDouble(n, v);
+             if (!(*o.angle > 0 && *o.angle < 180)) Bad(n, v, "an angle in (0, 180)");
+         }},
+        {"--light", "X,Y,Z[,R,G,B]", "the scene's",
+         "a positional light; repeat for more; replaces the scene's lights",
+         [](Options& o, auto& n, auto& v) {
+             auto c = ParseList(n, v, 3, 6);
+             if (c.size() != 3 && c.size() != 6) Bad(n, v, "3 or 6 comma-separated numbers");
+             LightOverride l;
+             l.position = DVec3(c[0], c[1], c[2]);
+             if (c.size() == 6) {
+                 l.color = Vec3(float(c[3]), float(c[4]), float(c[5]));
+                 l.hasColor = true;
+             }
+             o.lights.push_back(l);
+         }},
+        {"--seed", "N", "1", "seed of every random choice",
+         [](Options& o, auto& n, auto& v) {
+             o.seed = uint64_t(ParseInt(n, v, 0, INT64_MAX));
+         }},
+        {"--roles", "split|merged", "split",
+         "mpirun: host, PUs and AUs on their own ranks (split), or every rank both PU and AU "
+         "with rank 0 also the host (merged, 8.3.7; np = 2 needs it)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "split") o.dist.roles = Roles::kSplit;
+             else if (v == "merged") o.dist.roles = Roles::kMerged;
+             else Bad(n, v, "split or merged");
+         }},
+        {"--au", "M", "one per 8 ranks (at least 1)",
+         "mpirun, split roles: how many ranks are auxiliary units (the rest after the host are PUs)",
+         [](Options& o, auto& n, auto& v) { o.dist.aus = int(ParseInt(n, v, 1, 1 << 20)); }},
+        {"--storage", "consecutive|interleaved", "consecutive",
+         "how the slices (x, then y, then z) are dealt to the AUs (8.3.5): t by t, or each "
+         "next slice k units on (--k)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "consecutive") o.dist.storage = StorageScheme::kConsecutive;
+             else if (v == "interleaved") o.dist.storage = StorageScheme::kInterleaved;
+             else Bad(n, v, "consecutive or interleaved");
+         }},
+        {"--k", "K", "1",
+         "interleaved storage: the slice after one on AU a goes to AU (a + K) mod m (a K "
+         "sharing a factor with m leaves units empty, which the statistics report)",
+         [](Options& o, auto& n, auto& v) { o.dist.k = int(ParseInt(n, v, 1, 1 << 20)); }},
+        {"--schedule", "on-demand|round-robin", "on-demand",
+         "how the host hands start rays to PUs (8.3.1): when a PU asks, or dealt in turn",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "on-demand") o.dist.schedule = Schedule::kOnDemand;
+             else if (v == "round-robin") o.dist.schedule = Schedule::kRoundRobin;
+             else Bad(n, v, "on-demand or round-robin");
+         }},
+        {"--controller", "replicated|host|rank", "replicated",
+         "the object controller (8.3.4), the slice -> AU map: a table on every PU, on the "
+         "host (requests pass through it), or on a rank of its own (split roles)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "replicated") o.dist.controller = Controller::kReplicated;
+             else if (v == "host") o.dist.controller = Controller::kHost;
+             else if (v == "rank") o.dist.controller = Controller::kRank;
+             else Bad(n, v, "replicated, host or rank");
+         }},
+        {"--topology", "hypercube|full", "hypercube",
+         "messages between neighbours only, forwarded hop by hop by e-cube routing; or sent "
+         "directly (the emulation off, for comparison)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "hypercube") o.dist.topology = Topology::kHypercube;
+             else if (v == "full") o.dist.topology = Topology::kFull;
+             else Bad(n, v, "hypercube or full");
+         }},
+        {"--batch", "N", "512",
+         "most object-list requests a PU packs into one message to an AU (the AU answers each "
+         "message with one)",
+         [](Options& o, auto& n, auto& v) { o.dist.batch = int(ParseInt(n, v, 1, 1 << 20)); }},
+        {"--in-flight", "N", "4096", "start rays (intensity trees) a PU traces at once",
+         [](Options& o, auto& n, auto& v) { o.dist.inFlight = int(ParseInt(n, v, 1, 1 << 16)); }},
+        {"--cache-cells", "N", "0",
+         "PU cache of received object lists, N lists (0: the dissertation's pure request scheme)",
+         [](Options& o, auto& n, auto& v) { o.dist.cacheCells = int(ParseInt(n, v, 0, 1 << 24)); }},
+        {"--hot-slices", "N", "0",
+         "AUs count the candidates they report per slice; the statistics name the N slices that "
+         "drew the most (0: no counting)",
+         [](Options& o, auto& n, auto& v) { o.dist.hotSlices = int(ParseInt(n, v, 0, 1 << 20)); }},
+        {"--window", "F", "0.5",
+         "a PU asks for the object lists of a ray in windows of t, the first F of its path "
+         "through the scene box, each next one twice as long",
+         [](Options& o, auto& n, auto& v) { o.dist.firstWindow = float(ParseDoubleIn(n, v, 1e-6, 1.0)); }},
+        {"--timeout", "S", "120",
+         "watchdog: a rank waiting S seconds without a message ends the job, naming who is silent",
+         [](Options& o, auto& n, auto& v) { o.dist.timeoutSeconds = ParseDoubleIn(n, v, 0.1, 1e6); }},
+        {"--backoff", "MIN,MAX", "50,500",
+         "a rank with nothing to do sleeps MIN microseconds, then twice as long each time up to "
+         "MAX, until a message comes (longer: less CPU spent waiting, more latency)",
+         [](Options& o, auto& n, auto& v) {
+             const auto b = ParseList(n, v, 2, 2);
+             if (b[0] < 1 || b[1] < b[0] || b[1] > 1e6 || b[0] != std::floor(b[0]) || b[1] != std::floor(b[1])) {
+                 Bad(n, v, "two whole numbers of microseconds 1 <= MIN <= MAX <= 1000000");
+             }
+             o.dist.backoffMinUs = int(b[0]);
+             o.dist.backoffMaxUs = int(b[1]);
+         }},
+        {"--fault", "kill:R:N|hang:R:N", "none",
+         "fault injection for tests: rank R raises SIGKILL on itself (kill) or stops answering "
+         "(hang) right after its N-th point-to-point send",
+         [](Options& o, auto& n, auto& v) {
+             const size_t c1 = v.find(':'), c2 = v.find(':', c1 == std::string::npos ? 0 : c1 + 1);
+             if (c1 == std::string::npos || c2 == std::string::npos) Bad(n, v, "kill:R:N or hang:R:N");
+             const std::string kind = v.substr(0, c1);
+             if (kind == "kill") o.dist.fault = FaultKind::kKill;
+             else if (kind == "hang") o.dist.fault = FaultKind::kHang;
+             else Bad(n, v, "kill:R:N or hang:R:N");
+             o.dist.faultRank = int(ParseInt(n, v.substr(c1 + 1, c2 - c1 - 1), 0, 1 << 20));
+             o.dist.faultAfterSends = uint64_t(ParseInt(n, v.substr(c2 + 1), 1, int64_t(1) << 40));
+         }},
+        {"--model-costs", "T,S,H,V,M,B,P[,R[,E]]", "none",
+         "--model here: this machine's seconds per test, step, traced ray, served request, "
+         "message, byte and hop, and optionally per start ray a PU traces and the exponent E "
+         "of the ranks' contention for the cores (scripts/model-check measures them)",
+         [](Options& o, auto& n, auto& v) {
+             o.dist.modelCosts = ParseList(n, v, 7, 9);
+             for (double c : o.dist.modelCosts) {
+                 if (c < 0) {
+                     Bad(n, v, "seven to nine costs in seconds (and an exponent), none negative");
+                 }
+             }
+             if (o.dist.modelCosts.size() == 9 && o.dist.modelCosts[8] > 2) {
+                 Bad(n, v, "a contention exponent E of at most 2");
+             }
+         }},
+        {"--model", "ipsc1|ipsc2|ipsc860|here", "none",
+         "predict the run time on the original hypercube (or, with here and --model-costs, on "
+         "this machine) from the measured counts (docs/ipsc-model.md)",
+         [](Options& o, auto& n, auto& v) {
+             if (v != "ipsc1" && v != "ipsc2" && v != "ipsc860" && v != "here") {
+                 Bad(n, v, "ipsc1, ipsc2, ipsc860 or here");
+             }
+             o.dist.model = v;
+         }},
+        {"--threads", "N", "1",
+         "worker threads inside one process (a PU of a distributed run traces its trees on "
+         "fibers of one thread)",
+         [](Options& o, auto& n, auto& v) { o.threads = int(ParseInt(n, v, 1, 1024)); }},
+        {"--max-memory", "SIZE", "half of physical memory",
+         "stop before building structures larger than this (e.g. 4G, 512M)",
+         [](Options& o, auto& n, auto& v) { o.maxMemoryBytes = ParseByteSize(n, v); }},
+        {"-q, --quiet", "", "off", "no progress bar, no summary",
+         [](Options& o, auto&, auto&) { o.quiet = true; }},
+        {"--progress", "", "on when stderr is a terminal", "force the progress bar on",
+         [](Options& o, auto&, auto&) { o.progress = true; }},
+        {"--no-progress", "", "", "force the progress bar off",
+         [](Options& o, auto&, auto&) { o.progress = false; }},
+        {"-h, --help", "", "", "this text", nullptr},
+        {"--version", "", "", "version and build information", nullptr},
+    };
+    return specs;
+}
+
+bool Matches(const OptionSpec& spec, const std::string& name) {
+    std::stringstream ss(spec.names);
+    std::string n;
+    while (std::getline(ss, n, ',')) {
+        while (!n.empty() && n.front() == ' ') n.erase(n.begin());
+        if (n == name) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+const char* AccelName(AccelKind a) {
+    switch (a) {
+        case AccelKind::kSet: return "set";
+        case AccelKind::kOctree: return "octree";
+        case AccelKind::kClassical: return "classical";
+    }
+    return "?";
+}
+
+uint64_t ParseByteSize(const std::string& option, const std::string& value) {
+    if (value.empty()) Bad(option, value, "a size such as 4G, 512M or 1000000");
+    std::string digits = value;
+    uint64_t mult = 1;
+    const char last = char(std::toupper(static_cast<unsigned char>(value.back())));
+    if (last == 'K' || last == 'M' || last == 'G' || last == 'T') {
+        digits.pop_back();
+        mult = last == 'K' ? 1ull << 10 : last == 'M' ? 1ull << 20 : last == 'G' ? 1ull << 30 : 1ull << 40;
+    }
+    const double v = ParseDouble(option, digits);
+    if (!(v > 0) || v * double(mult) > 1e18) Bad(option, value, "a positive size such as 4G");
+    return uint64_t(v * double(mult));
+}
+
+uint64_t DefaultMaxMemory() {
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    const long pageSize = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || pageSize <= 0) return 4ull << 30;
+    return uint64_t(pages) * uint64_t(pageSize) / 2;
+}
+
+ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
+    options.argv.assign(argv, argv + argc);
+    const auto& specs = Specs();
+    for (int i = 1; i < argc; ++i) {
+        std::string arg = argv[i];
+        if (arg == "-h" || arg == "--help") return ParseOutcome::kHelp;
+        if (arg == "--version") return ParseOutcome::kVersion;
+        if (arg.size() > 1 && arg[0] == '-') {
+            std::string name = arg, value;
+            bool hasInlineValue = false;
+            if (const size_t eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
+                name = arg.substr(0, eq);
+                value = arg.substr(eq + 1);
+                hasInlineValue = true;
+            }
+            const OptionSpec* spec = nullptr;
+            for (const auto& s : specs) {
+                if (Matches(s, name)) spec = &s;
+            }
+            if (!spec || !spec->apply) {
+                throw UsageError("unknown option " + name + " (set_mpi --help lists them)");
+            }
+            if (!spec->arg.empty()) {
+                if (!hasInlineValue) {
+                    if (i + 1 >= argc) {
+                        throw UsageError("option " + name + " needs a value: " + spec->arg);
+                    }
+                    value = argv[++i];
+                }
+            } else if (hasInlineValue) {
+                throw UsageError("option " + name + " takes no value");
+            }
+            spec->apply(options, name, value);
+        } else {
+            if (!options.scenePath.empty()) {
+                throw UsageError("two scene files given: '" + options.scenePath + "' and '" +
+                                 arg + "'");
+            }
+            options.scenePath = arg;
+        }
+    }
+    if (options.scenePath.empty()) {
+        throw UsageError("no scene file given (usage: set_mpi SCENE.nff|SCENE.obj [options])");
+    }
+    if (!options.hitsPath.empty() && options.mode == Mode::kShade && !options.spd) {
+        throw UsageError("option --hits needs --mode primary, --mode secondary or --spd");
+    }
+    if (options.spd && (options.cutoff > 0.0f || options.adaptive > 0.0f || options.spp > 1)) {
+        throw UsageError("--spd traces every ray of the procedure: no --cutoff, --adaptive or "
+                         "--spp (its pixels average their four corner rays)");
+    }
+    if (!options.referenceExr.empty() && options.mode != Mode::kShade) {
+        throw UsageError("--reference compares shaded images: not with --mode primary or secondary");
+    }
+    if (options.adaptive > 0.0f && options.spp < 5) {
+        throw UsageError("--adaptive needs --spp 5 or more (it looks at 4 samples first)");
+    }
+    if ((options.marking & kMarkNew) && options.setWalk == SetWalk::kSlices) {
+        throw UsageError("--marking new needs --walk bricks (the slices hold whole extents)");
+    }
+    if (options.dist.model == "here" && options.dist.modelCosts.size() < 7) {
+        throw UsageError("--model here needs this machine's costs: --model-costs "
+                         "T,S,H,V,M,B,P[,R[,E]] (scripts/model-check measures them)");
+    }
+    if (!options.dist.modelCosts.empty() && options.dist.model != "here") {
+        throw UsageError("--model-costs goes with --model here");
+    }
+    if (options.maxMemoryBytes == 0) options.maxMemoryBytes = DefaultMaxMemory();
+    return ParseOutcome::kRun;
+}
+
+std::string HelpText() {
+    std::ostringstream out;
+    out << "set_mpi: an exact ray tracer built on the Slicing Extent Technique (SET)\n\n"
+           "usage: set_mpi SCENE.nff|SCENE.obj [options]\n"
+           "       mpirun -np N set_mpi SCENE [options]\n\n"
+           "options (default in brackets):\n";
+    for (const auto& s : Specs()) {
+        std::string left = "  " + s.names + (s.arg.empty() ? "" : " " + s.arg);
+        out << left;
+        if (left.size() < 34) {
+            out << std::string(34 - left.size(), ' ');
+        } else {
+            out << "\n" << std::string(34, ' ');
+        }
+        out << s.help;
+        if (!s.defaultValue.empty()) out << " [" << s.defaultValue << "]";
+        out << "\n";
+    }
+    out << "\nexit codes: 0 success, 1 run-time failure, 2 bad input or usage\n";
+    return out.str();
+}
+
+std::string VersionText() {
+    return std::string("set_mpi ") + SET_VERSION + " (commit " + SET_GIT_COMMIT + ", " +
+           SET_BUILD_TYPE + " build, g++ " + __VERSION__ + ")\n";
+}
+
+}  // namespace setmpi
