@@ -401,7 +401,7 @@ const std::vector<OptionSpec>& Specs() {
         {"--model-costs", "T,S,H,V,M,B,P[,R[,E]]", "none",
          "--model here: this machine's seconds per test, step, traced ray, served request, "
          "message, byte and hop, and optionally per start ray a PU traces and the exponent E "
-         "of the ranks' contention for the cores (scripts/model-check measures them)",
+         "of the ranks' contention for the cores (scripts/check/model-check measures them)",
          [](Options& o, auto& n, auto& v) {
              o.dist.modelCosts = ParseList(n, v, 7, 9);
              for (double c : o.dist.modelCosts) {
@@ -568,7 +568,7 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     }
     if (options.dist.model == "here" && options.dist.modelCosts.size() < 7) {
         throw UsageError("--model here needs this machine's costs: --model-costs "
-                         "T,S,H,V,M,B,P[,R[,E]] (scripts/model-check measures them)");
+                         "T,S,H,V,M,B,P[,R[,E]] (scripts/check/model-check measures them)");
     }
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {
         throw UsageError("--model-costs goes with --model here");

@@ -44,7 +44,7 @@ struct MachineModel {
     // Ranks sharing the cores also share their caches and are switched in and out by the
     // kernel, so each operation costs more the more ranks a core carries: with sharedCores,
     // every rank's work costs (ranks / sharedCores)^contention times its counts' costs
-    // (fitted by scripts/model-check; 0 for the iPSC models, a processor per node).
+    // (fitted by scripts/check/model-check; 0 for the iPSC models, a processor per node).
     double contention = 0;
 };
 

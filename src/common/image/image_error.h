@@ -1,5 +1,5 @@
 // The error of a rendered image against a reference image (--reference), for the run-time
-// against error benchmark (scripts/bench-error).
+// against error benchmark (scripts/bench/bench-error).
 #pragma once
 
 #include <string>

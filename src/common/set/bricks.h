@@ -65,7 +65,7 @@ struct BrickIndex {
 };
 
 // Faces per coarse box and per fine box aimed at by the sizing, and the fine grid's bound
-// per side (tuning constants, measured by scripts/bench-primary: fewer boxes mean longer
+// per side (tuning constants, measured by scripts/bench/bench-primary: fewer boxes mean longer
 // lists, more boxes more steps).
 struct BrickSizing {
     double facesPerCoarseBox = 256.0;

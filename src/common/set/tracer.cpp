@@ -474,7 +474,7 @@ bool SetTracer::Occluded(const Ray& ray, TraceContext& ctx) const {
     return best.Valid();
 }
 
-// For the packets' rays that walk alone (set/tracer_packets.cpp).
+// For the packets' rays that walk alone (set/packets/tracer_packets.cpp).
 template void SetTracer::Trace<false>(const Ray&, TraceContext&, Hit&) const;
 template void SetTracer::Trace<true>(const Ray&, TraceContext&, Hit&) const;
 

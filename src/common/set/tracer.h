@@ -25,7 +25,7 @@ public:
     std::string Name() const override { return "set"; }
     Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
     bool Occluded(const Ray& ray, TraceContext& ctx) const override;
-    // Rays by packets (set/packets/walk.h, set/tracer_packets.cpp) where TracesPackets.
+    // Rays by packets (set/packets/walk.h, set/packets/tracer_packets.cpp) where TracesPackets.
     void IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const override;
     void OccludedCoherent(const Ray* rays, size_t n, TraceContext& ctx,
                           bool* occluded) const override;

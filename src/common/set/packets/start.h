@@ -1,4 +1,4 @@
-// The start of a packet's rays (set/tracer_packets.cpp): BeginSetRay for all lanes at once.
+// The start of a packet's rays (set/packets/tracer_packets.cpp): BeginSetRay for all lanes at once.
 #pragma once
 
 #include <cstddef>
