@@ -94,23 +94,23 @@ void AddFirstAu(ImageF& img, int channel, const FrameBuffers& b,
 // the host's node, whose ranks have all finished tracing by then.
 int ExrThreads(const Options& options, const RunReport& report) {
     if (report.ranks > 1) return int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
-    return std::max(1, options.threads);
+    return std::max(1, options.render.threads);
 }
 
 void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers& buffers,
               const RunReport& report, std::vector<std::string>& written) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::string exrPath =
-        options.outputExr.empty() ? DefaultExrPath(options.scenePath) : options.outputExr;
+        options.outputExr.empty() ? DefaultExrPath(options.scene.scenePath) : options.outputExr;
     const std::string pngPath =
         options.previewPng.empty() ? DefaultPreviewPath(exrPath) : options.previewPng;
     const ExrPixelType type = options.halfFloat ? ExrPixelType::Half : ExrPixelType::Float;
 
-    if (options.mode == Mode::kPrimary) {
+    if (options.render.mode == Mode::kPrimary) {
         // Depth and the cosine between ray and normal, on the ray grid.
         const int w = buffers.gridWidth, h = buffers.gridHeight;
-        const bool au = options.aovCost && !buffers.firstAu.empty();
-        ImageF img(w, h, Channels({"R", "G", "B", "Z"}, options.aovCost, au));
+        const bool au = options.render.aovCost && !buffers.firstAu.empty();
+        ImageF img(w, h, Channels({"R", "G", "B", "Z"}, options.render.aovCost, au));
         std::vector<uint8_t> grey(size_t(w) * size_t(h));
         for (int y = 0; y < h; ++y) {
             for (int x = 0; x < w; ++x) {
@@ -124,7 +124,7 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
             }
         }
         std::vector<ExrPixelType> types = {type, type, type, ExrPixelType::Float};
-        if (options.aovCost) {
+        if (options.render.aovCost) {
             AddCost(img, 4, buffers.cost, pngPath, written);
             types.insert(types.end(), 3, ExrPixelType::Float);
             if (au) {
@@ -138,8 +138,9 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
         written.push_back(pngPath);
     } else {
         const std::vector<Vec3> pixels = ResolvePixels(frame, buffers.color);
-        const bool au = options.aovCost && !buffers.firstAu.empty();
-        ImageF img(frame.width, frame.height, Channels({"R", "G", "B"}, options.aovCost, au));
+        const bool cost = options.render.aovCost;
+        const bool au = cost && !buffers.firstAu.empty();
+        ImageF img(frame.width, frame.height, Channels({"R", "G", "B"}, cost, au));
         for (int y = 0; y < frame.height; ++y) {
             for (int x = 0; x < frame.width; ++x) {
                 const Vec3& c = pixels[size_t(y) * size_t(frame.width) + size_t(x)];
@@ -149,7 +150,7 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
             }
         }
         std::vector<ExrPixelType> types(3, type);
-        if (options.aovCost) {
+        if (options.render.aovCost) {
             AddCost(img, 3, ResolvePixels(frame, buffers.cost), pngPath, written);
             types.insert(types.end(), 3, ExrPixelType::Float);
             if (au) {

@@ -107,14 +107,14 @@ const std::vector<OptionSpec>& Specs() {
          [](Options& o, auto& n, auto& v) {
              int w, h;
              ParseWxH(n, v, w, h);
-             o.width = w;
-             o.height = h;
+             o.scene.width = w;
+             o.scene.height = h;
          }},
         {"--spp", "N", "1", "samples per pixel",
-         [](Options& o, auto& n, auto& v) { o.spp = int(ParseInt(n, v, 1, 4096)); }},
+         [](Options& o, auto& n, auto& v) { o.render.spp = int(ParseInt(n, v, 1, 4096)); }},
         {"--spd", "", "off",
          "the SPD testing procedure: 512x512 from a 513x513 grid of corner rays, depth 5",
-         [](Options& o, auto&, auto&) { o.spd = true; }},
+         [](Options& o, auto&, auto&) { o.scene.spd = true; }},
         {"--fov", "edges|centers", "edges",
          "the view angle spans the image from its top edge to its bottom edge, or (centers, "
          "NFF.TXT's wording) the centres of its top and bottom pixel rows; with --spd the "
@@ -128,9 +128,9 @@ const std::vector<OptionSpec>& Specs() {
          "full shading; the nearest hit of one ray per pixel; or per pixel a random ray and "
          "shadow rays from the eye ray's hit (the last two are traversal benchmarks)",
          [](Options& o, auto& n, auto& v) {
-             if (v == "shade") o.mode = Mode::kShade;
-             else if (v == "primary") o.mode = Mode::kPrimary;
-             else if (v == "secondary") o.mode = Mode::kSecondary;
+             if (v == "shade") o.render.mode = Mode::kShade;
+             else if (v == "primary") o.render.mode = Mode::kPrimary;
+             else if (v == "secondary") o.render.mode = Mode::kSecondary;
              else Bad(n, v, "shade, primary or secondary");
          }},
         {"--hits", "FILE.bin", "none",
@@ -142,41 +142,41 @@ const std::vector<OptionSpec>& Specs() {
         {"--accel", "set|octree|classical", "set",
          "acceleration structure: SET, Glassner octree, brute force",
          [](Options& o, auto& n, auto& v) {
-             if (v == "set") o.accel = AccelKind::kSet;
-             else if (v == "octree") o.accel = AccelKind::kOctree;
-             else if (v == "classical") o.accel = AccelKind::kClassical;
+             if (v == "set") o.accel.kind = AccelKind::kSet;
+             else if (v == "octree") o.accel.kind = AccelKind::kOctree;
+             else if (v == "classical") o.accel.kind = AccelKind::kClassical;
              else Bad(n, v, "set, octree or classical");
          }},
         {"--cells", "N|NxM", "8x8", "SET cells per slice with --cell-size count",
          [](Options& o, auto& n, auto& v) {
              if (v.find('x') != std::string::npos) {
-                 ParseWxH(n, v, o.cellsX, o.cellsY);
+                 ParseWxH(n, v, o.accel.set.cellsU, o.accel.set.cellsV);
              } else {
-                 o.cellsX = o.cellsY = int(ParseInt(n, v, 1, 1 << 16));
+                 o.accel.set.cellsU = o.accel.set.cellsV = int(ParseInt(n, v, 1, 1 << 16));
              }
          }},
         {"--cell-size", "count|fixed|varying", "varying",
          "SET cell sizing: N x M per slice (--cells), one size for all, or per slice (5.6.1)",
          [](Options& o, auto& n, auto& v) {
-             if (v == "count") o.cellSizing = CellSizing::kCount;
-             else if (v == "fixed") o.cellSizing = CellSizing::kFixed;
-             else if (v == "varying") o.cellSizing = CellSizing::kVarying;
+             if (v == "count") o.accel.set.sizing = CellSizing::kCount;
+             else if (v == "fixed") o.accel.set.sizing = CellSizing::kFixed;
+             else if (v == "varying") o.accel.set.sizing = CellSizing::kVarying;
              else Bad(n, v, "count, fixed or varying");
          }},
         {"--walk", "bricks|slices", "bricks",
          "SET traversal: the slices' faces gathered into boxes (fast), or slice by slice (5.4.3)",
          [](Options& o, auto& n, auto& v) {
-             if (v == "bricks") o.setWalk = SetWalk::kBricks;
-             else if (v == "slices") o.setWalk = SetWalk::kSlices;
+             if (v == "bricks") o.accel.set.walk = SetWalk::kBricks;
+             else if (v == "slices") o.accel.set.walk = SetWalk::kSlices;
              else Bad(n, v, "bricks or slices");
          }},
         {"--brick-grid", "auto|coarse|fine", "auto",
          "SET brick walk: the grid of boxes, chosen per scene by tracing a sample of rays "
          "through both, or forced",
          [](Options& o, auto& n, auto& v) {
-             if (v == "auto") o.brickGrid = BrickGrid::kAuto;
-             else if (v == "coarse") o.brickGrid = BrickGrid::kCoarse;
-             else if (v == "fine") o.brickGrid = BrickGrid::kFine;
+             if (v == "auto") o.accel.set.brickGrid = BrickGrid::kAuto;
+             else if (v == "coarse") o.accel.set.brickGrid = BrickGrid::kCoarse;
+             else if (v == "fine") o.accel.set.brickGrid = BrickGrid::kFine;
              else Bad(n, v, "auto, coarse or fine");
          }},
         {"--marking", "cubical|LIST|all", "cubical",
@@ -184,7 +184,7 @@ const std::vector<OptionSpec>& Specs() {
          "plane (1T/2T/12T sides and the Lemma 19 filter, 6.3), new (7.16: planar primitives "
          "marked on the boxes they pass through)",
          [](Options& o, auto& n, auto& v) {
-             if (!ParseMarking(v, o.marking)) {
+             if (!ParseMarking(v, o.accel.set.marking)) {
                  Bad(n, v, "cubical, all, or a comma list of sphere, plane and new");
              }
          }},
@@ -193,16 +193,16 @@ const std::vector<OptionSpec>& Specs() {
          "pixels; 16, 8 or 4 rays as the build's vectors hold), each box read once for all "
          "(the hits are the same; steps count a packet's box once)",
          [](Options& o, auto& n, auto& v) {
-             if (v == "on") o.packets = true;
-             else if (v == "off") o.packets = false;
+             if (v == "on") o.accel.set.packets = true;
+             else if (v == "off") o.accel.set.packets = false;
              else Bad(n, v, "on or off");
          }},
         {"--no-blank-bypass", "", "bypass on",
          "SET slice walk: no octree marking of blank volumes (dissertation 5.5.3)",
-         [](Options& o, auto&, auto&) { o.blankBypass = false; }},
+         [](Options& o, auto&, auto&) { o.accel.set.blankBypass = false; }},
         {"--no-column-skip", "", "skip on",
          "SET slice walk: every slice, without the column index that skips empty ones",
-         [](Options& o, auto&, auto&) { o.columnSkip = false; }},
+         [](Options& o, auto&, auto&) { o.accel.set.emptySkip = false; }},
         {"--trace-pixel", "X,Y", "none",
          "print the walk of pixel (X, Y)'s eye ray (boxes or slices, faces, marks, tests) and stop",
          [](Options& o, auto& n, auto& v) {
@@ -213,28 +213,33 @@ const std::vector<OptionSpec>& Specs() {
              o.tracePixel = std::make_pair(int(c[0]), int(c[1]));
          }},
         {"--octree-height", "H", "10", "octree: maximum height (0: one leaf)",
-         [](Options& o, auto& n, auto& v) { o.octreeHeight = int(ParseInt(n, v, 0, 20)); }},
+         [](Options& o, auto& n, auto& v) {
+             o.accel.octree.maxHeight = int(ParseInt(n, v, 0, 20));
+         }},
         {"--octree-bucket", "N", "8", "octree: split a node holding more than N objects",
-         [](Options& o, auto& n, auto& v) { o.octreeBucket = int(ParseInt(n, v, 1, 1 << 20)); }},
+         [](Options& o, auto& n, auto& v) {
+             o.accel.octree.bucketSize = int(ParseInt(n, v, 1, 1 << 20));
+         }},
         {"--octree-min-voxel", "F", "1e-4",
          "octree: smallest voxel edge, as a fraction of the root's edge",
          [](Options& o, auto& n, auto& v) {
-             o.octreeMinVoxel = ParseDouble(n, v);
-             if (!(o.octreeMinVoxel > 0 && o.octreeMinVoxel <= 1)) Bad(n, v, "in (0, 1]");
+             const double f = ParseDouble(n, v);
+             if (!(f > 0 && f <= 1)) Bad(n, v, "in (0, 1]");
+             o.accel.octree.minVoxelFraction = float(f);
          }},
         {"--shadow-normal", "facing|outward", "facing",
          "the normal whose N.L > 0 lets a hit on a transmitter cast a shadow ray: facing the "
          "arriving ray, or outward also for hits from inside",
          [](Options& o, auto& n, auto& v) {
-             if (v == "facing") o.shadowNormal = ShadowNormal::kFacing;
-             else if (v == "outward") o.shadowNormal = ShadowNormal::kOutward;
+             if (v == "facing") o.render.shadowNormal = ShadowNormal::kFacing;
+             else if (v == "outward") o.render.shadowNormal = ShadowNormal::kOutward;
              else Bad(n, v, "facing or outward");
          }},
         {"--scale", "S", "1",
          "scale the whole scene (geometry, camera, lights) by S > 0 at load, in double",
          [](Options& o, auto& n, auto& v) {
-             o.scale = ParseDouble(n, v);
-             if (!(o.scale > 0.0) || o.scale > 1e20 || o.scale < 1e-20) {
+             o.scene.scale = ParseDouble(n, v);
+             if (!(o.scene.scale > 0.0) || o.scene.scale > 1e20 || o.scene.scale < 1e-20) {
                  Bad(n, v, "a number in [1e-20, 1e20]");
              }
          }},
@@ -242,7 +247,7 @@ const std::vector<OptionSpec>& Specs() {
          "move the whole scene by (X, Y, Z) at load, after --scale (numerical stress tests)",
          [](Options& o, auto& n, auto& v) {
              auto c = ParseList(n, v, 3, 3);
-             o.translate = DVec3(c[0], c[1], c[2]);
+             o.scene.translate = DVec3(c[0], c[1], c[2]);
          }},
         {"--reference", "FILE.exr", "none",
          "report the image's error against this EXR (RMSE, largest difference, PSNR) in the "
@@ -253,42 +258,46 @@ const std::vector<OptionSpec>& Specs() {
          "tests, slices or boxes stepped, candidates met, over its whole ray tree) and PNG heat "
          "maps of them beside the preview",
          [](Options& o, auto& n, auto& v) {
-             if (v == "cost") o.aovCost = true;
+             if (v == "cost") o.render.aovCost = true;
              else Bad(n, v, "cost");
          }},
         {"--cutoff", "W", "0 (off)",
          "stop a branch of the intensity tree whose weight in the pixel falls below W "
          "(adaptive tree depth; not with --spd)",
-         [](Options& o, auto& n, auto& v) { o.cutoff = float(ParseDoubleIn(n, v, 0.0, 1.0)); }},
+         [](Options& o, auto& n, auto& v) {
+             o.render.cutoff = float(ParseDoubleIn(n, v, 0.0, 1.0));
+         }},
         {"--adaptive", "TOL", "0 (off)",
          "with --spp N: trace 4 samples of a pixel, and the other N - 4 only where they differ "
          "by more than TOL in some channel (not with --spd)",
-         [](Options& o, auto& n, auto& v) { o.adaptive = float(ParseDoubleIn(n, v, 0.0, 1e30)); }},
+         [](Options& o, auto& n, auto& v) {
+             o.render.adaptive = float(ParseDoubleIn(n, v, 0.0, 1e30));
+         }},
         {"--max-depth", "D", "5", "maximum depth of the intensity tree (eye ray = 1)",
-         [](Options& o, auto& n, auto& v) { o.maxDepth = int(ParseInt(n, v, 1, 64)); }},
+         [](Options& o, auto& n, auto& v) { o.render.maxDepth = int(ParseInt(n, v, 1, 64)); }},
         {"--two-sided", "none|patches|all", "none",
          "make pp patches, or everything, two-sided (transmitters always are)",
          [](Options& o, auto& n, auto& v) {
-             if (v == "none") o.twoSided = TwoSided::kNone;
-             else if (v == "patches") o.twoSided = TwoSided::kPatches;
-             else if (v == "all") o.twoSided = TwoSided::kAll;
+             if (v == "none") o.scene.twoSided = TwoSided::kNone;
+             else if (v == "patches") o.scene.twoSided = TwoSided::kPatches;
+             else if (v == "all") o.scene.twoSided = TwoSided::kAll;
              else Bad(n, v, "none, patches or all");
          }},
         {"--half", "", "off", "write the EXR in half floats instead of floats",
          [](Options& o, auto&, auto&) { o.halfFloat = true; }},
         {"--from", "X,Y,Z", "the scene's", "camera position",
-         [](Options& o, auto& n, auto& v) { o.from = ParseVec3(n, v); }},
+         [](Options& o, auto& n, auto& v) { o.scene.from = ParseVec3(n, v); }},
         {"--at", "X,Y,Z", "the scene's", "point at the image centre",
-         [](Options& o, auto& n, auto& v) { o.at = ParseVec3(n, v); }},
+         [](Options& o, auto& n, auto& v) { o.scene.at = ParseVec3(n, v); }},
         {"--up", "X,Y,Z", "the scene's", "camera up vector",
          [](Options& o, auto& n, auto& v) {
-             o.up = ParseVec3(n, v);
-             if (glm::length(*o.up) == 0.0) Bad(n, v, "a non-zero vector");
+             o.scene.up = ParseVec3(n, v);
+             if (glm::length(*o.scene.up) == 0.0) Bad(n, v, "a non-zero vector");
          }},
         {"--angle", "DEG", "the scene's", "vertical view angle in degrees",
          [](Options& o, auto& n, auto& v) {
-             o.angle = ParseDouble(n, v);
-             if (!(*o.angle > 0 && *o.angle < 180)) Bad(n, v, "an angle in (0, 180)");
+             o.scene.angle = ParseDouble(n, v);
+             if (!(*o.scene.angle > 0 && *o.scene.angle < 180)) Bad(n, v, "an angle in (0, 180)");
          }},
         {"--light", "X,Y,Z[,R,G,B]", "the scene's",
          "a positional light; repeat for more; replaces the scene's lights",
@@ -301,11 +310,11 @@ const std::vector<OptionSpec>& Specs() {
                  l.color = Vec3(float(c[3]), float(c[4]), float(c[5]));
                  l.hasColor = true;
              }
-             o.lights.push_back(l);
+             o.scene.lights.push_back(l);
          }},
         {"--seed", "N", "1", "seed of every random choice",
          [](Options& o, auto& n, auto& v) {
-             o.seed = uint64_t(ParseInt(n, v, 0, INT64_MAX));
+             o.render.seed = uint64_t(ParseInt(n, v, 0, INT64_MAX));
          }},
         {"--roles", "split|merged", "split",
          "mpirun: host, PUs and AUs on their own ranks (split), or every rank both PU and AU "
@@ -426,12 +435,12 @@ const std::vector<OptionSpec>& Specs() {
          "worker threads inside one process (a PU of a distributed run traces its trees on "
          "fibers of one thread); benchmarks of one thread say --threads 1",
          [](Options& o, auto& n, auto& v) {
-             o.threads = int(ParseInt(n, v, 1, 1024));
+             o.render.threads = int(ParseInt(n, v, 1, 1024));
              o.threadsGiven = true;
          }},
         {"--max-memory", "SIZE", "half of physical memory",
          "stop before building structures larger than this (e.g. 4G, 512M)",
-         [](Options& o, auto& n, auto& v) { o.maxMemoryBytes = ParseByteSize(n, v); }},
+         [](Options& o, auto& n, auto& v) { o.accel.maxMemoryBytes = ParseByteSize(n, v); }},
         {"-q, --quiet", "", "off", "no progress bar, no summary",
          [](Options& o, auto&, auto&) { o.quiet = true; }},
         {"--progress", "", "on when stderr is a terminal", "force the progress bar on",
@@ -488,13 +497,13 @@ int AvailableCores() {
 
 void ResolveThreads(Options& options, bool underMpirun) {
     if (options.threadsGiven) return;
-    options.threads = underMpirun ? 1 : std::min(AvailableCores(), 1024);
+    options.render.threads = underMpirun ? 1 : std::min(AvailableCores(), 1024);
 }
 
 PreviewEncoding PreviewEncodingOf(const Options& options) {
     if (options.previewEncoding) return *options.previewEncoding;
     // NFF colours are display values (the SPD images); OBJ/MTL colours are linear reflectances.
-    std::string ext = std::filesystem::path(options.scenePath).extension().string();
+    std::string ext = std::filesystem::path(options.scene.scenePath).extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     return ext == ".obj" ? PreviewEncoding::kSrgb : PreviewEncoding::kDisplay;
 }
@@ -540,30 +549,31 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
             }
             spec->apply(options, name, value);
         } else {
-            if (!options.scenePath.empty()) {
-                throw UsageError("two scene files given: '" + options.scenePath + "' and '" +
+            if (!options.scene.scenePath.empty()) {
+                throw UsageError("two scene files given: '" + options.scene.scenePath + "' and '" +
                                  arg + "'");
             }
-            options.scenePath = arg;
+            options.scene.scenePath = arg;
         }
     }
-    if (options.scenePath.empty()) {
+    if (options.scene.scenePath.empty()) {
         throw UsageError("no scene file given (usage: set_mpi SCENE.nff|SCENE.obj [options])");
     }
-    if (!options.hitsPath.empty() && options.mode == Mode::kShade && !options.spd) {
+    if (!options.hitsPath.empty() && options.render.mode == Mode::kShade && !options.scene.spd) {
         throw UsageError("option --hits needs --mode primary, --mode secondary or --spd");
     }
-    if (options.spd && (options.cutoff > 0.0f || options.adaptive > 0.0f || options.spp > 1)) {
+    const RenderSettings& render = options.render;
+    if (options.scene.spd && (render.cutoff > 0.0f || render.adaptive > 0.0f || render.spp > 1)) {
         throw UsageError("--spd traces every ray of the procedure: no --cutoff, --adaptive or "
                          "--spp (its pixels average their four corner rays)");
     }
-    if (!options.referenceExr.empty() && options.mode != Mode::kShade) {
+    if (!options.referenceExr.empty() && options.render.mode != Mode::kShade) {
         throw UsageError("--reference compares shaded images: not with --mode primary or secondary");
     }
-    if (options.adaptive > 0.0f && options.spp < 5) {
+    if (options.render.adaptive > 0.0f && options.render.spp < 5) {
         throw UsageError("--adaptive needs --spp 5 or more (it looks at 4 samples first)");
     }
-    if ((options.marking & kMarkNew) && options.setWalk == SetWalk::kSlices) {
+    if ((options.accel.set.marking & kMarkNew) && options.accel.set.walk == SetWalk::kSlices) {
         throw UsageError("--marking new needs --walk bricks (the slices hold whole extents)");
     }
     if (options.dist.model == "here" && options.dist.modelCosts.size() < 7) {
@@ -573,7 +583,7 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {
         throw UsageError("--model-costs goes with --model here");
     }
-    if (options.maxMemoryBytes == 0) options.maxMemoryBytes = DefaultMaxMemory();
+    if (options.accel.maxMemoryBytes == 0) options.accel.maxMemoryBytes = DefaultMaxMemory();
     return ParseOutcome::kRun;
 }
 

@@ -8,11 +8,8 @@
 #include <vector>
 
 #include "common/factory/accel_settings.h"
-#include "common/geometry/build_options.h"
-#include "common/geometry/geometry.h"
 #include "common/render/render_settings.h"
 #include "common/scene/scene_settings.h"
-#include "common/set/set_options.h"
 #include "dist/dist_settings.h"
 
 namespace setmpi {
@@ -21,57 +18,28 @@ namespace setmpi {
 // SPD reference images show NFF colours, or sRGB-encoded.
 enum class PreviewEncoding { kDisplay, kSrgb };
 
+// Each layer's share of the command line is a settings struct of that layer, held here whole
+// and filled by the parser, so the program hands a layer its struct and no layer below src/app
+// sees the rest.
 struct Options {
-    std::string scenePath;
+    SceneSettings scene;    // the scene file, its transform, size and camera and light overrides
+    RenderSettings render;  // mode, samples, depth, threads (ResolveThreads sets their default)
+    AccelSettings accel;    // the structure and its SET and octree options
+    DistributedOptions dist;
+
     std::string outputExr;     // default: SCENE-STEM.exr in the current folder
     std::string previewPng;    // default: beside the EXR
     std::optional<PreviewEncoding> previewEncoding;  // unset: by scene kind (PreviewEncodingOf)
     std::string hitsPath;      // --hits
     std::string statsPath;     // --stats
-    std::optional<int> width, height;
-    int spp = 1;
-    bool spd = false;
-    Mode mode = Mode::kShade;
-    AccelKind accel = AccelKind::kSet;
-    int cellsX = 0, cellsY = 0;  // 0: chosen by the structure
-    CellSizing cellSizing = CellSizing::kVarying;
-    SetWalk setWalk = SetWalk::kBricks;
-    BrickGrid brickGrid = BrickGrid::kAuto;
-    uint8_t marking = 0;  // SET markings beyond cubical extents (set/marks.h)
-    bool blankBypass = true;  // SET 5.5.3
-    bool packets = kPacketsByDefault;  // SET brick walk: eye and shadow rays by 4 x 4 tiles
-    bool columnSkip = true;   // SET column index
     std::optional<std::pair<int, int>> tracePixel;  // print this pixel's walk and stop
-    uint64_t seed = 1;
-    int threads = 1;  // ResolveThreads sets the default of a run
     bool threadsGiven = false;  // --threads on the command line
     bool quiet = false;
     std::optional<bool> progress;  // unset: on when stderr is a terminal
-    int maxDepth = 5;
-    float cutoff = 0.0f;    // --cutoff: adaptive tree depth (0: off)
-    bool aovCost = false;
     std::string referenceExr;  // --reference: report the image's error against this EXR
-    double scale = 1.0;        // --scale: the whole scene scaled at load (stress tests)
-    DVec3 translate{0.0};      // --translate: then moved
-    float adaptive = 0.0f;  // --adaptive: sample spread below which a pixel stops (0: off)
-    ShadowNormal shadowNormal = ShadowNormal::kFacing;
-    TwoSided twoSided = TwoSided::kNone;
     FovConvention fov = FovConvention::kEdges;
     bool halfFloat = false;
 
-    // Octree (Glassner 1984).
-    int octreeHeight = 10;
-    int octreeBucket = 8;
-    double octreeMinVoxel = 1e-4;  // fraction of the root cube's edge
-
-    // Camera and light overrides, for framing OBJ meshes without editing files.
-    std::optional<DVec3> from, at, up;
-    std::optional<double> angle;
-    std::vector<LightOverride> lights;
-
-    DistributedOptions dist;
-
-    uint64_t maxMemoryBytes = 0;  // 0: the default share of the machine's memory
     std::vector<std::string> argv;  // the command line as given, for the statistics
 };
 

@@ -12,7 +12,9 @@ RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options&
     const unsigned roles = layout.roles[size_t(rank)];
     if (roles & kRoleAu) {
         const int unit = layout.auIndex[size_t(rank)];
-        const BrickSizing sizing = options.brickGrid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
+        const BrickSizing sizing = options.accel.set.brickGrid == BrickGrid::kFine
+                                       ? kBrickSizingFine
+                                       : kBrickSizingCoarse;
         SliceCounter counter;
         if (options.dist.hotSlices > 0) {
             counter = SliceCounter(parts.facesPerAu[size_t(unit)], parts.positions, parts.storage);
@@ -24,7 +26,7 @@ RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options&
     }
     if (roles & kRolePu) {
         r.view = std::make_unique<PuSetView>(scene, parts.box, parts.scale, parts.positions,
-                                             parts.pieces, parts.extents, options.marking,
+                                             parts.pieces, parts.extents, options.accel.set.marking,
                                              parts.storage);
         r.view->firstWindow = options.dist.firstWindow;
         r.view->unitBoxes = parts.unitBoxes;

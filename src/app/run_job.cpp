@@ -41,13 +41,13 @@ void CheckMemory(const Options& options, const Scene& scene, const FrameSpec& fr
     const double grid = double(frame.GridWidth()) * double(frame.GridHeight());
     const double frameBytes = grid * (sizeof(int32_t) + 2 * sizeof(float) + sizeof(Vec3)) +
                               double(frame.width) * frame.height * (4 * sizeof(float) + 3);
-    const double accelBytes = double(EstimateAcceleratorBytes(scene, AccelSettingsOf(options)));
-    const double mailbox = double(scene.NumPrims()) * sizeof(uint32_t) * options.threads;
+    const double accelBytes = double(EstimateAcceleratorBytes(scene, options.accel));
+    const double mailbox = double(scene.NumPrims()) * sizeof(uint32_t) * options.render.threads;
     const double need = accelBytes + frameBytes + mailbox;
-    if (need > double(options.maxMemoryBytes)) {
+    if (need > double(options.accel.maxMemoryBytes)) {
         throw UsageError("this run needs about " + Gib(need) + " (structure " + Gib(accelBytes) +
                          ", image " + Gib(frameBytes) + "), more than --max-memory " +
-                         Gib(double(options.maxMemoryBytes)) +
+                         Gib(double(options.accel.maxMemoryBytes)) +
                          ": lower --res, --octree-height or raise --max-memory");
     }
 }
@@ -100,11 +100,11 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const bool isHost = mpi.Rank() == 0;
     mpi.SetRole(mpi.Size() == 1 ? "host+PU+AU" : (isHost ? "host" : "PU"));
 
-    PreparedScene prepared = PrepareScene(SceneSettingsOf(options));
+    PreparedScene prepared = PrepareScene(options.scene);
     const Scene& scene = prepared.scene;
     if (isHost && !options.quiet) {
         for (const auto& w : prepared.warnings) {
-            std::fprintf(stderr, "set_mpi: warning: %s: %s\n", options.scenePath.c_str(),
+            std::fprintf(stderr, "set_mpi: warning: %s: %s\n", options.scene.scenePath.c_str(),
                          w.c_str());
         }
     }
@@ -112,7 +112,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     FrameSpec frame;
     frame.width = scene.camera.width;
     frame.height = scene.camera.height;
-    frame.corners = options.spd;
+    frame.corners = options.scene.spd;
     frame.fov = options.fov;
     CheckMemory(options, scene, frame);
 
@@ -129,9 +129,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
     }
 
     RunReport report;
-    if (mpi.Size() > 1 && options.accel == AccelKind::kSet && !options.tracePixel) {
+    if (mpi.Size() > 1 && options.accel.kind == AccelKind::kSet && !options.tracePixel) {
         // PARALLEL_SET on the emulated hypercube (issue 5).
-        report.accel = AccelName(options.accel);
+        report.accel = AccelName(options.accel.kind);
         report.width = frame.width;
         report.height = frame.height;
         DescribeScene(scene, report);
@@ -143,7 +143,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
 
     const auto tBuild = Clock::now();
     std::unique_ptr<Accelerator> accel =
-        MakeAccelerator(scene, AccelSettingsOf(options), report.structure);
+        MakeAccelerator(scene, options.accel, report.structure);
     const double accelSeconds = Since(tBuild);
 
     if (options.tracePixel) {
@@ -157,18 +157,19 @@ int RunJob(MpiSession& mpi, const Options& options) {
                              std::to_string(frame.GridHeight()) + " ray grid");
         }
         // The grid's rays as a render makes them.
-        const Renderer renderer(scene, *accel, RenderSettingsOf(options), frame);
+        const Renderer renderer(scene, *accel, options.render, frame);
         const Ray ray = renderer.GridRay(px, py);
         std::string log;
         TraceContext ctx(scene.NumPrims());
         ctx.walkLog = &log;
         const Hit hit = accel->Intersect(ray, ctx);
         if (log.empty()) {
-            log = std::string("(") + AccelName(options.accel) + " does not describe its walk)\n";
+            log = std::string("(") + AccelName(options.accel.kind) +
+                  " does not describe its walk)\n";
         }
         TraceContext refCtx(scene.NumPrims());
         const Hit ref = Classical(scene).Intersect(ray, refCtx);
-        std::printf("pixel (%d, %d), %s:\n%s", px, py, AccelName(options.accel), log.c_str());
+        std::printf("pixel (%d, %d), %s:\n%s", px, py, AccelName(options.accel.kind), log.c_str());
         std::printf("counts: %llu tests, %llu avoided by the mailbox, %llu steps\n",
                     (unsigned long long)ctx.counters.attempted,
                     (unsigned long long)ctx.counters.avoided,
@@ -213,7 +214,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     RenderStats stats;
     const auto tTrace = Clock::now();
     {
-        Renderer renderer(scene, *accel, RenderSettingsOf(options), frame);
+        Renderer renderer(scene, *accel, options.render, frame);
         ProgressBar progress(rows.size(), showProgress, "tracing");
         const bool complete = renderer.RenderRows(rows, buffers, stats, &progress);
         progress.Finish();
@@ -231,7 +232,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const double traceSeconds = Since(tTrace);
     if (!isHost) return 0;
 
-    report.accel = AccelName(options.accel);
+    report.accel = AccelName(options.accel.kind);
     report.ranks = mpi.Size();
     report.width = frame.width;
     report.height = frame.height;

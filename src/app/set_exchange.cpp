@@ -58,7 +58,7 @@ SetDistribution ShareStructure(const Scene& scene, const Options& options,
     std::vector<char> common;
     std::vector<std::vector<char>> faceParts;
     if (isHost) {
-        parts = DistributeSet(scene, SetOptionsOf(options), options.dist, nAus);
+        parts = DistributeSet(scene, options.accel.set, options.dist, nAus);
         common = PackCommon(parts);
         faceParts.resize(size_t(size));
         for (int unit = 0; unit < nAus; ++unit) {

@@ -19,36 +19,12 @@
 #include "host/set_distribution.h"
 #include "dist/hypercube.h"
 #include "support/inproc_transport.h"
+#include "support/single_render.h"
 #include "common/render/render.h"
 #include "common/scene/setup.h"
 
 namespace setmpi {
 namespace {
-
-struct Single {
-    FrameBuffers buffers;
-    RenderStats stats;
-};
-
-FrameSpec FrameOf(const Scene& scene, const Options& o) {
-    FrameSpec f;
-    f.width = scene.camera.width;
-    f.height = scene.camera.height;
-    f.corners = o.spd;
-    return f;
-}
-
-Single RenderSingle(const Scene& scene, const Options& o) {
-    const FrameSpec frame = FrameOf(scene, o);
-    StructureFacts facts;
-    const auto accel = MakeAccelerator(scene, AccelSettingsOf(o), facts);
-    Single s;
-    s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
-    std::vector<int> rows;
-    for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
-    Renderer(scene, *accel, RenderSettingsOf(o), frame).RenderRows(rows, s.buffers, s.stats, nullptr);
-    return s;
-}
 
 struct Distributed {
     FrameBuffers buffers;
@@ -61,7 +37,7 @@ struct Distributed {
 };
 
 Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
-    const FrameSpec frame = FrameOf(scene, o);
+    const FrameSpec frame = CameraFrame(scene, o.scene.spd);
     Distributed d;
     d.layout = RankLayout::Make(np, o.dist);
     d.buffers.Resize(frame.GridWidth(), frame.GridHeight());
@@ -73,7 +49,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     for (int r = 0; r < np; ++r) {
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
-        parts.push_back(DistributeSet(scene, SetOptionsOf(o), o.dist, int(d.layout.aus.size())));
+        parts.push_back(DistributeSet(scene, o.accel.set, o.dist, int(d.layout.aus.size())));
     }
     for (int r = 0; r < np; ++r) {
         roles.push_back(MakeRankRoles(*routers[size_t(r)], d.layout, o, scene, frame, parts[size_t(r)],
@@ -115,7 +91,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     return d;
 }
 
-void ExpectSame(const Single& s, const Distributed& d) {
+void ExpectSame(const SingleRender& s, const Distributed& d) {
     const size_t n = s.buffers.ids.size();
     ASSERT_EQ(d.buffers.ids.size(), n);
     EXPECT_EQ(d.received, n);
@@ -147,8 +123,8 @@ void ExpectSame(const Single& s, const Distributed& d) {
 }
 
 Scene LoadVendored(const std::string& name, Options& o) {
-    o.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/" + name;
-    return PrepareScene(SceneSettingsOf(o)).scene;
+    o.scene.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/" + name;
+    return PrepareScene(o.scene).scene;
 }
 
 struct Case {
@@ -179,13 +155,13 @@ const Case kCases[] = {
 TEST(Node, DistributedEqualsSingleProcess) {
     for (const char* sceneName : {"mount_1.nff", "gears_1.nff", "balls_1.nff"}) {
         Options base;
-        base.spd = true;
+        base.scene.spd = true;
         base.quiet = true;
         const Scene scene = LoadVendored(sceneName, base);
         // A small corner grid: the SPD procedure's conventions at 24 x 24.
         Scene small = scene;
         small.camera.width = small.camera.height = 24;
-        const Single single = RenderSingle(small, base);
+        const SingleRender single = RenderSingle(small, base.accel, base.render, base.scene.spd);
         for (const Case& c : kCases) {
             SCOPED_TRACE(std::string(sceneName) + ": " + c.name);
             Options o = base;
@@ -204,7 +180,7 @@ TEST(Node, DistributedEqualsSingleProcess) {
 
 TEST(Node, HypercubeCarriesMessagesBetweenNeighboursOnly) {
     Options o;
-    o.spd = true;
+    o.scene.spd = true;
     o.quiet = true;
     Scene scene = LoadVendored("tetra_1.nff", o);
     scene.camera.width = scene.camera.height = 16;

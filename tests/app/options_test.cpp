@@ -40,22 +40,22 @@ std::string UsageMessage(std::initializer_list<std::string> args) {
 
 TEST(Options, Defaults) {
     const Options o = Parse({"scene.nff"});
-    EXPECT_EQ(o.scenePath, "scene.nff");
+    EXPECT_EQ(o.scene.scenePath, "scene.nff");
     EXPECT_TRUE(o.outputExr.empty());
-    EXPECT_FALSE(o.width.has_value());
-    EXPECT_EQ(o.spp, 1);
-    EXPECT_FALSE(o.spd);
-    EXPECT_EQ(o.mode, Mode::kShade);
-    EXPECT_EQ(o.accel, AccelKind::kSet);
+    EXPECT_FALSE(o.scene.width.has_value());
+    EXPECT_EQ(o.render.spp, 1);
+    EXPECT_FALSE(o.scene.spd);
+    EXPECT_EQ(o.render.mode, Mode::kShade);
+    EXPECT_EQ(o.accel.kind, AccelKind::kSet);
     EXPECT_EQ(o.fov, FovConvention::kEdges);
-    EXPECT_EQ(o.maxDepth, 5);
-    EXPECT_EQ(o.seed, 1u);
+    EXPECT_EQ(o.render.maxDepth, 5);
+    EXPECT_EQ(o.render.seed, 1u);
     EXPECT_FALSE(o.threadsGiven);
     EXPECT_FALSE(o.previewEncoding.has_value());
     EXPECT_EQ(o.dist.batch, 512);
     EXPECT_EQ(o.dist.backoffMinUs, 50);
     EXPECT_EQ(o.dist.backoffMaxUs, 500);
-    EXPECT_GT(o.maxMemoryBytes, 0u);
+    EXPECT_GT(o.accel.maxMemoryBytes, 0u);
     EXPECT_EQ(o.argv.size(), 2u);
 }
 
@@ -65,19 +65,19 @@ TEST(Options, EachKind) {
                              "--scale", "0.5", "--light", "1,2,3,0.5,0.5,0.5", "-q",
                              "--max-memory", "512M", "--no-blank-bypass"});
     EXPECT_EQ(o.outputExr, "x.exr");  // a path
-    EXPECT_EQ(*o.width, 64);          // WxH
-    EXPECT_EQ(*o.height, 32);
-    EXPECT_EQ(o.spp, 4);  // an integer, written --name=value
+    EXPECT_EQ(*o.scene.width, 64);          // WxH
+    EXPECT_EQ(*o.scene.height, 32);
+    EXPECT_EQ(o.render.spp, 4);  // an integer, written --name=value
     EXPECT_TRUE(o.halfFloat);  // a flag
-    EXPECT_EQ(o.mode, Mode::kPrimary);     // a choice
-    EXPECT_EQ(o.accel, AccelKind::kOctree);
-    EXPECT_EQ(o.translate, DVec3(1.0, 2.0, 3.0));  // a vector
-    EXPECT_EQ(o.scale, 0.5);                       // a number
-    ASSERT_EQ(o.lights.size(), 1u);                // a repeatable list
-    EXPECT_TRUE(o.lights[0].hasColor);
+    EXPECT_EQ(o.render.mode, Mode::kPrimary);     // a choice
+    EXPECT_EQ(o.accel.kind, AccelKind::kOctree);
+    EXPECT_EQ(o.scene.translate, DVec3(1.0, 2.0, 3.0));  // a vector
+    EXPECT_EQ(o.scene.scale, 0.5);                       // a number
+    ASSERT_EQ(o.scene.lights.size(), 1u);                // a repeatable list
+    EXPECT_TRUE(o.scene.lights[0].hasColor);
     EXPECT_TRUE(o.quiet);
-    EXPECT_EQ(o.maxMemoryBytes, 512ull << 20);  // a size
-    EXPECT_FALSE(o.blankBypass);
+    EXPECT_EQ(o.accel.maxMemoryBytes, 512ull << 20);  // a size
+    EXPECT_FALSE(o.accel.set.blankBypass);
 }
 
 TEST(Options, HelpAndVersionWinOverTheRest) {
@@ -178,17 +178,17 @@ TEST(Options, PreviewEncodingByScene) {
 TEST(Options, ThreadsDefault) {
     Options single = Parse({"s.nff"});
     ResolveThreads(single, false);
-    EXPECT_EQ(single.threads, AvailableCores());
-    EXPECT_GE(single.threads, 1);
+    EXPECT_EQ(single.render.threads, AvailableCores());
+    EXPECT_GE(single.render.threads, 1);
 
     Options rank = Parse({"s.nff"});
     ResolveThreads(rank, true);
-    EXPECT_EQ(rank.threads, 1);
+    EXPECT_EQ(rank.render.threads, 1);
 
     for (bool underMpirun : {false, true}) {
         Options given = Parse({"s.nff", "--threads", "3"});
         ResolveThreads(given, underMpirun);
-        EXPECT_EQ(given.threads, 3);
+        EXPECT_EQ(given.render.threads, 3);
     }
 }
 

@@ -22,6 +22,7 @@
 #include "app/settings.h"
 #include "host/set_distribution.h"
 #include "support/inproc_transport.h"
+#include "support/single_render.h"
 
 namespace setmpi {
 namespace {
@@ -39,20 +40,12 @@ struct PuRun {
 
 Options TestOptions() {
     Options o;
-    o.spd = true;
+    o.scene.spd = true;
     o.quiet = true;
     o.dist.roles = Roles::kSplit;
     o.dist.aus = 2;  // four ranks: 0 host, AUs 1 and 2, the PU 3
-    o.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/balls_1.nff";
+    o.scene.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/balls_1.nff";
     return o;
-}
-
-FrameSpec FrameOf(const Scene& scene, const Options& o) {
-    FrameSpec f;
-    f.width = scene.camera.width;
-    f.height = scene.camera.height;
-    f.corners = o.spd;
-    return f;
 }
 
 // The AUs and the PU, made from the distribution as the program makes them, each rank's
@@ -69,7 +62,7 @@ Rank MakeAu(Router& router, const RankLayout& layout, const Options& o, SetDistr
     Rank r;
     const int unit = layout.auIndex[size_t(router.Rank())];
     const BrickSizing sizing =
-        o.brickGrid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
+        o.accel.set.brickGrid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
     r.store = std::make_unique<AuStore>(std::move(parts.facesPerAu[size_t(unit)]), parts.box,
                                         parts.scale, sizing);
     r.au = std::make_unique<AuRole>(router, *r.store);
@@ -80,7 +73,7 @@ Rank MakePu(Router& router, const RankLayout& layout, const Options& o, const Sc
             const FrameSpec& frame, const SetDistribution& parts) {
     Rank r;
     r.view = std::make_unique<PuSetView>(scene, parts.box, parts.scale, parts.positions,
-                                         parts.pieces, parts.extents, o.marking, parts.storage);
+                                         parts.pieces, parts.extents, o.accel.set.marking, parts.storage);
     r.view->firstWindow = o.dist.firstWindow;
     r.view->unitBoxes = parts.unitBoxes;
     r.pu = std::make_unique<PuRole>(router, layout, RoleSettingsOf(o), scene, frame, *r.view,
@@ -116,7 +109,7 @@ bool StepRank(Router& router, Rank& r) {
 // The host's part, by hand: the first work request gets `first` start rays, later ones what
 // is left in ranges of `chunk`, then an empty range; once every result is in, stop.
 PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk) {
-    const FrameSpec frame = FrameOf(scene, o);
+    const FrameSpec frame = CameraFrame(scene, o.scene.spd);
     const uint32_t total = uint32_t(frame.GridWidth() * frame.GridHeight());
     const RankLayout layout = RankLayout::Make(kRanks, o.dist);
     EXPECT_EQ(layout.aus, (std::vector<int>{1, 2}));
@@ -128,7 +121,7 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
     }
-    SetDistribution parts = DistributeSet(scene, SetOptionsOf(o), o.dist, int(layout.aus.size()));
+    SetDistribution parts = DistributeSet(scene, o.accel.set, o.dist, int(layout.aus.size()));
     std::vector<Rank> ranks(kRanks);
     for (int r : layout.aus) ranks[size_t(r)] = MakeAu(*routers[size_t(r)], layout, o, parts);
     ranks[kPu] = MakePu(*routers[kPu], layout, o, scene, frame, parts);
@@ -187,34 +180,17 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
     return run;
 }
 
-struct Single {
-    FrameBuffers buffers;
-    RenderStats stats;
-};
-
-Single RenderSingle(const Scene& scene, const Options& o) {
-    const FrameSpec frame = FrameOf(scene, o);
-    StructureFacts facts;
-    const auto accel = MakeAccelerator(scene, AccelSettingsOf(o), facts);
-    Single s;
-    s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
-    std::vector<int> rows;
-    for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
-    Renderer(scene, *accel, RenderSettingsOf(o), frame).RenderRows(rows, s.buffers, s.stats, nullptr);
-    return s;
-}
-
 class PuRoleTest : public ::testing::Test {
 protected:
     void SetUp() override {
         options_ = TestOptions();
-        scene_ = PrepareScene(SceneSettingsOf(options_)).scene;
+        scene_ = PrepareScene(options_.scene).scene;
         scene_.camera.width = scene_.camera.height = 16;  // a small SPD corner grid
-        single_ = RenderSingle(scene_, options_);
+        single_ = RenderSingle(scene_, options_.accel, options_.render, options_.scene.spd);
     }
     Options options_;
     Scene scene_;
-    Single single_;
+    SingleRender single_;
 };
 
 TEST_F(PuRoleTest, ResultsEqualTheSingleProcessRender) {

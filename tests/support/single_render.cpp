@@ -1,0 +1,30 @@
+#include "support/single_render.h"
+
+#include <vector>
+
+#include "common/factory/accel_factory.h"
+
+namespace setmpi {
+
+FrameSpec CameraFrame(const Scene& scene, bool corners) {
+    FrameSpec f;
+    f.width = scene.camera.width;
+    f.height = scene.camera.height;
+    f.corners = corners;
+    return f;
+}
+
+SingleRender RenderSingle(const Scene& scene, const AccelSettings& accel,
+                          const RenderSettings& render, bool corners) {
+    const FrameSpec frame = CameraFrame(scene, corners);
+    StructureFacts facts;
+    const auto accelerator = MakeAccelerator(scene, accel, facts);
+    SingleRender s;
+    s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    std::vector<int> rows;
+    for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
+    Renderer(scene, *accelerator, render, frame).RenderRows(rows, s.buffers, s.stats, nullptr);
+    return s;
+}
+
+}  // namespace setmpi
