@@ -108,14 +108,7 @@ void ExpectSame(const SingleRender& s, const Distributed& d) {
     }
     EXPECT_EQ(bad, 0u);
     // The ray counts of interface.md's "rays" section.
-    EXPECT_EQ(d.stats.eye.rays, s.stats.eye.rays);
-    EXPECT_EQ(d.stats.shadow.rays, s.stats.shadow.rays);
-    EXPECT_EQ(d.stats.secondary.rays, s.stats.secondary.rays);
-    EXPECT_EQ(d.stats.primaryHit, s.stats.primaryHit);
-    EXPECT_EQ(d.stats.shadowBlocked, s.stats.shadowBlocked);
-    EXPECT_EQ(d.stats.secondaryHit, s.stats.secondaryHit);
-    EXPECT_EQ(d.stats.reflected, s.stats.reflected);
-    EXPECT_EQ(d.stats.refracted, s.stats.refracted);
+    ExpectSameRayCounts(d.stats, s.stats);
     EXPECT_EQ(d.raysReported, s.stats.Total().rays);
     // Every request sent was served once, and the AUs did take part.
     EXPECT_EQ(d.requests, d.served);

@@ -211,11 +211,7 @@ TEST_F(PuRoleTest, ResultsEqualTheSingleProcessRender) {
     }
     EXPECT_EQ(bad, 0u);
     // The PU's render counters are the single process's: the same rays of every kind.
-    EXPECT_EQ(run.stats.eye.rays, single_.stats.eye.rays);
-    EXPECT_EQ(run.stats.shadow.rays, single_.stats.shadow.rays);
-    EXPECT_EQ(run.stats.secondary.rays, single_.stats.secondary.rays);
-    EXPECT_EQ(run.stats.primaryHit, single_.stats.primaryHit);
-    EXPECT_EQ(run.stats.shadowBlocked, single_.stats.shadowBlocked);
+    ExpectSameRayCounts(run.stats, single_.stats);
     uint64_t rays = 0;
     for (const PointResult& r : run.results) rays += r.rays;
     EXPECT_EQ(rays, single_.stats.Total().rays);  // what the host's end-of-run check adds up

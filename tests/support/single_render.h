@@ -20,4 +20,7 @@ FrameSpec CameraFrame(const Scene& scene, bool corners);
 SingleRender RenderSingle(const Scene& scene, const AccelSettings& accel,
                           const RenderSettings& render, bool corners);
 
+// Expects the ray counts of interface.md's "rays" section of `got` to be those of `want`.
+void ExpectSameRayCounts(const RenderStats& got, const RenderStats& want);
+
 }  // namespace setmpi

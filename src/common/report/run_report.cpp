@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <ctime>
+#include <initializer_list>
 #include <sstream>
 #include <type_traits>
 
@@ -76,6 +77,13 @@ void WriteObject(JsonWriter& w, const char* name, const StatList& stats) {
     w.EndObject();
 }
 
+// An object of a few named counts or measures, in the order given.
+void WriteObject(JsonWriter& w, const char* name, std::initializer_list<Stat> fields) {
+    StatList stats;
+    for (const Stat& f : fields) stats.Add(f.key, f.value);
+    WriteObject(w, name, stats);
+}
+
 // A statistic summed over the ranks, in rank order.
 template <class T>
 T SumOverRanks(const RunReport& r, const char* key) {
@@ -121,13 +129,9 @@ std::string StatsJson(const RunReport& r) {
     w.Field("ranks", r.ranks);
     w.Field("width", r.width);
     w.Field("height", r.height);
-    w.Key("primitives").BeginObject();
-    w.Field("spheres", r.spheres);
-    w.Field("triangles", r.triangles);
-    w.Field("polygons", r.polygons);
-    w.Field("cones", r.cones);
-    w.Field("degenerate_left_out", r.degenerate);
-    w.EndObject();
+    WriteObject(w, "primitives",
+                {{"spheres", r.spheres}, {"triangles", r.triangles}, {"polygons", r.polygons},
+                 {"cones", r.cones}, {"degenerate_left_out", r.degenerate}});
     WriteObject(w, "rays", Collect(kRayStats, r.stats));
     if (r.error) {
         w.Key("error").BeginObject();
@@ -150,24 +154,16 @@ std::string StatsJson(const RunReport& r) {
             Ratio(double(r.nPrimitiveIds) * double(nRays), double(total.attempted)));
     const StructureFacts& st = r.structure;
     w.Field("empty_cells_pct", 100.0 * Ratio(double(st.emptyCells), double(st.cells)));
-    w.Key("slices").BeginObject();
-    w.Field("x", st.slices[0]);
-    w.Field("y", st.slices[1]);
-    w.Field("z", st.slices[2]);
-    w.Field("duplicates_removed", st.duplicatesRemoved);
-    w.EndObject();
+    WriteObject(w, "slices", {{"x", st.slices[0]}, {"y", st.slices[1]}, {"z", st.slices[2]},
+                              {"duplicates_removed", st.duplicatesRemoved}});
     w.Field("cells", st.cells);
     w.Field("bytes", uint64_t(r.accelBytes));
     w.Key("structure").BeginObject();
     for (const auto& [k, v] : st.extra) w.Field(k, v);
     w.EndObject();
-    w.Key("time").BeginObject();
-    w.Field("load_s", r.loadSeconds);
-    w.Field("preprocess_s", r.preprocessSeconds);
-    w.Field("trace_s", r.traceSeconds);
-    w.Field("total_s", r.totalSeconds);
-    w.Field("output_s", r.outputSeconds);
-    w.EndObject();
+    WriteObject(w, "time", {{"load_s", r.loadSeconds}, {"preprocess_s", r.preprocessSeconds},
+                            {"trace_s", r.traceSeconds}, {"total_s", r.totalSeconds},
+                            {"output_s", r.outputSeconds}});
     w.Key("mpi").BeginObject();
     const MpiReport& m = r.mpi;
     uint64_t messages = m.messages, bytes = m.bytes;

@@ -51,15 +51,18 @@ double OuterAngle(bool corners, FovConvention fov, int w, int h) {
     return AngleDeg(r.GridRay(mid, 0).dir, r.GridRay(mid, frame.GridHeight() - 1).dir);
 }
 
+// The view angle of a frustum whose half-angle's tangent is `factor` times the camera's.
+double ScaledAngleDeg(double factor) {
+    return 2.0 * std::atan(factor * std::tan(kAngleDeg * M_PI / 360.0)) * 180.0 / M_PI;
+}
+
 TEST(GridRay, EdgesCornerGridSpansTheViewAngle) {
     EXPECT_NEAR(OuterAngle(true, FovConvention::kEdges, 8, 8), kAngleDeg, 1e-4);
 }
 
 TEST(GridRay, EdgesPixelCentresLieHalfAPixelInside) {
     // Centres of rows 0 and 7 of 8: tan = +-(7/8) tan(angle/2).
-    const double expected = 2.0 * std::atan(7.0 / 8.0 * std::tan(kAngleDeg * M_PI / 360.0));
-    EXPECT_NEAR(OuterAngle(false, FovConvention::kEdges, 9, 8), expected * 180.0 / M_PI,
-                1e-4);
+    EXPECT_NEAR(OuterAngle(false, FovConvention::kEdges, 9, 8), ScaledAngleDeg(7.0 / 8.0), 1e-4);
 }
 
 TEST(GridRay, CentersPixelCentresSpanTheViewAngle) {
@@ -70,9 +73,7 @@ TEST(GridRay, CentersPixelCentresSpanTheViewAngle) {
 TEST(GridRay, CentersCornerGridReachesHalfAPixelBeyond) {
     // The image pixels' centres at +-angle/2, so corner rows 0 and 8 of an 8-row image at
     // tan = +-(8/7) tan(angle/2), and the corner rays wider than the view angle.
-    const double expected = 2.0 * std::atan(8.0 / 7.0 * std::tan(kAngleDeg * M_PI / 360.0));
-    EXPECT_NEAR(OuterAngle(true, FovConvention::kCenters, 8, 8), expected * 180.0 / M_PI,
-                1e-4);
+    EXPECT_NEAR(OuterAngle(true, FovConvention::kCenters, 8, 8), ScaledAngleDeg(8.0 / 7.0), 1e-4);
 }
 
 TEST(GridRay, CentersOfASingleRowFallBackToEdges) {
