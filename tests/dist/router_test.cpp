@@ -4,24 +4,17 @@
 
 #include <gtest/gtest.h>
 
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "support/check_failure.h"
 #include "support/inproc_transport.h"
 
 namespace setmpi {
 namespace {
 
-std::string What(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const CheckFailure& e) {
-        return e.what();
-    }
-    return "";
-}
+using testutil::CheckFailureOf;
 
 TEST(Router, DeliversAcrossTheHypercube) {
     testutil::InProcNetwork net(4);
@@ -46,7 +39,7 @@ TEST(Router, ChecksDestinationAndMessageSize) {
     testutil::InProcNetwork net(2);
     testutil::InProcTransport t0(net, 0), t1(net, 1);
     Router r0(t0, Topology::kHypercube), r1(t1, Topology::kHypercube);
-    const std::string bad = What([&] { r0.Send(2, kMsgStop, 0, 0, nullptr, 0); });
+    const std::string bad = CheckFailureOf([&] { r0.Send(2, kMsgStop, 0, 0, nullptr, 0); });
     EXPECT_NE(bad.find("dst < size_ (2 vs. 2)"), std::string::npos) << bad;
     // A header claiming more items than the message holds.
     const uint64_t item = 1;
@@ -54,7 +47,7 @@ TEST(Router, ChecksDestinationAndMessageSize) {
     std::vector<char> m;
     ASSERT_TRUE(r1.Receive(m));
     reinterpret_cast<MsgHeader*>(m.data())->count = 3;
-    const std::string count = What([&] { ItemsOf<uint64_t>(m); });
+    const std::string count = CheckFailureOf([&] { ItemsOf<uint64_t>(m); });
     EXPECT_NE(count.find("check failed: sizeof(MsgHeader) + size_t(h.count) * sizeof(T) <= m.size()"),
               std::string::npos)
         << count;

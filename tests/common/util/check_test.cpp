@@ -5,17 +5,12 @@
 
 #include <string>
 
+#include "support/check_failure.h"
+
 namespace setmpi {
 namespace {
 
-std::string FailureOf(void (*f)()) {
-    try {
-        f();
-    } catch (const CheckFailure& e) {
-        return e.what();
-    }
-    return "";
-}
+using testutil::CheckFailureOf;
 
 TEST(Check, PassingChecksDoNothing) {
     int calls = 0;
@@ -31,7 +26,7 @@ TEST(Check, PassingChecksDoNothing) {
 }
 
 TEST(Check, FailingCheckNamesExpressionAndPlace) {
-    const std::string m = FailureOf([] {
+    const std::string m = CheckFailureOf([] {
         const bool sorted = false;
         CHECK(sorted);
     });
@@ -40,12 +35,12 @@ TEST(Check, FailingCheckNamesExpressionAndPlace) {
 }
 
 TEST(Check, FailingComparisonPrintsBothValues) {
-    const std::string m = FailureOf([] {
+    const std::string m = CheckFailureOf([] {
         const int destination = 9, nRanks = 8;
         CHECK_LT(destination, nRanks);
     });
     EXPECT_NE(m.find("destination < nRanks (9 vs. 8)"), std::string::npos) << m;
-    const std::string eq = FailureOf([] {
+    const std::string eq = CheckFailureOf([] {
         const uint8_t axis = 3;
         CHECK_EQ(axis, 2);
     });
