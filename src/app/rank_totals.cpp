@@ -78,53 +78,26 @@ RankReport DescribeRank(const RankTotals& t, const std::string& role, bool distr
     return rr;
 }
 
+// RankTotals in their wire order, for both directions: `io` is a BytePacker or a ByteReader.
+template <class Io, class Totals>
+void TotalsFields(Io& io, Totals& t) {
+    auto& s = t.router;  // not trivially copyable: field by field
+    io.Fields(t.rank, t.roles, t.busy, t.idle, t.cpu, t.idleCpu);
+    io.Fields(s.sends, s.sendBytes, s.ownMessages, s.ownBytes, s.forwards, s.forwardBytes,
+              s.received, s.receivedHops, s.hopHistogram, s.toRank);
+    io.Fields(t.render, t.pu, t.au, t.auFaces, t.auBytes, t.auSlices, t.slices);
+}
+
 std::vector<char> PackTotals(const RankTotals& t) {
     BytePacker p;
-    p.Put(t.rank);
-    p.Put(t.roles);
-    p.Put(t.busy);
-    p.Put(t.idle);
-    p.Put(t.cpu);
-    p.Put(t.idleCpu);
-    const RouterStats& s = t.router;
-    const uint64_t plain[] = {s.sends, s.sendBytes, s.ownMessages, s.ownBytes, s.forwards,
-                              s.forwardBytes, s.received, s.receivedHops};
-    p.PutArray(plain, 8);
-    p.PutVector(s.hopHistogram);
-    p.PutVector(s.toRank);
-    p.Put(t.render);
-    p.Put(t.pu);
-    p.Put(t.au);
-    p.Put(t.auFaces);
-    p.Put(t.auBytes);
-    p.Put(t.auSlices);
-    p.PutVector(t.slices);
+    TotalsFields(p, t);
     return p.bytes;
 }
 
 RankTotals UnpackTotals(const std::vector<char>& bytes) {
     ByteReader r(bytes);
     RankTotals t;
-    t.rank = r.Get<int32_t>();
-    t.roles = r.Get<uint32_t>();
-    t.busy = r.Get<double>();
-    t.idle = r.Get<double>();
-    t.cpu = r.Get<double>();
-    t.idleCpu = r.Get<double>();
-    uint64_t plain[8];
-    r.GetArray(plain, 8);
-    RouterStats& s = t.router;
-    s.sends = plain[0], s.sendBytes = plain[1], s.ownMessages = plain[2], s.ownBytes = plain[3];
-    s.forwards = plain[4], s.forwardBytes = plain[5], s.received = plain[6], s.receivedHops = plain[7];
-    s.hopHistogram = r.GetVector<uint64_t>();
-    s.toRank = r.GetVector<LinkCount>();
-    t.render = r.Get<RenderStats>();
-    t.pu = r.Get<PuCounters>();
-    t.au = r.Get<AuRoleCounters>();
-    t.auFaces = r.Get<uint64_t>();
-    t.auBytes = r.Get<uint64_t>();
-    t.auSlices = r.Get<uint64_t>();
-    t.slices = r.GetVector<SliceCount>();
+    TotalsFields(r, t);
     return t;
 }
 

@@ -21,22 +21,14 @@ UnitLayout LayoutOf(const FaceSource& store) {
 
 std::vector<char> PackLayout(const UnitLayout& l) {
     BytePacker p;
-    p.Put(l.grids.coarse);
-    p.PutVector(l.grids.fine);
-    p.Put(l.grids.margin);
-    p.PutVector(l.nonEmpty);
-    p.Put(l.faceBox);
+    p.Fields(l.grids.coarse, l.grids.fine, l.grids.margin, l.nonEmpty, l.faceBox);
     return p.bytes;
 }
 
 UnitLayout UnpackLayout(const std::vector<char>& bytes) {
     ByteReader r(bytes);
     UnitLayout l;
-    l.grids.coarse = r.Get<BoxGrid>();
-    l.grids.fine = r.GetVector<BrickIndex::Fine>();
-    l.grids.margin = r.Get<float>();
-    l.nonEmpty = r.GetVector<uint8_t>();
-    l.faceBox = r.Get<Aabb>();
+    r.Fields(l.grids.coarse, l.grids.fine, l.grids.margin, l.nonEmpty, l.faceBox);
     return l;
 }
 

@@ -1,5 +1,7 @@
 // Packing plain values and arrays into byte buffers for set-up messages and final
-// reductions (the ray traffic itself uses the structs of dist/messages.h).
+// reductions (the ray traffic itself uses the structs of dist/messages.h). Both classes have
+// Fields(...): the packer puts the values given, the reader fills them in the same order, so a
+// message's fields are listed once, in a template over the two (PackTotals, PackLayout).
 #pragma once
 
 #include <cstring>
@@ -25,7 +27,15 @@ public:
         Put(uint64_t(v.size()));
         PutArray(v.data(), v.size());
     }
+    template <typename... T>
+    void Fields(const T&... v) { (Field(v), ...); }
     std::vector<char> bytes;
+
+private:
+    template <typename T>
+    void Field(const T& v) { Put(v); }
+    template <typename T>
+    void Field(const std::vector<T>& v) { PutVector(v); }
 };
 
 class ByteReader {
@@ -50,9 +60,16 @@ public:
         GetArray(v.data(), v.size());
         return v;
     }
+    template <typename... T>
+    void Fields(T&... v) { (Field(v), ...); }
     bool AtEnd() const { return p_ == end_; }
 
 private:
+    template <typename T>
+    void Field(T& v) { v = Get<T>(); }
+    template <typename T>
+    void Field(std::vector<T>& v) { v = GetVector<T>(); }
+
     const char* p_;
     const char* end_;
 };
