@@ -1,5 +1,5 @@
 // What the Renderer takes of the command line: the workload, the sampling and the shading
-// controls (app/settings.cpp fills it from the options).
+// controls (the command line's parser, app/options.cpp, fills the one in Options).
 #pragma once
 
 #include <cstdint>
