@@ -105,7 +105,10 @@ bool IntersectTriangle(const Triangle& tri, uint8_t flags, const Ray& ray, float
 // Planar polygon: plane hit, then the crossing-number test in the projection that drops the
 // normal's dominant axis. Works for concave polygons; computed relative to the first vertex
 // so the numbers stay as small as the polygon.
-bool IntersectPolygon(const Polygon& poly, const Vec3* vertices, uint8_t flags, const Ray& ray,
+// Aligned on a cache line: gears spends a third of its trace in the crossing-number loop, and
+// that loop ran 12% slower when unrelated code elsewhere moved the function to 48 bytes past a
+// 64-byte boundary (the same instructions, counted by scripts/bench/bench-instructions).
+__attribute__((aligned(64))) bool IntersectPolygon(const Polygon& poly, const Vec3* vertices, uint8_t flags, const Ray& ray,
                       float& t) {
     const float denom = glm::dot(poly.normal, ray.dir);
     if (denom == 0.0f) return false;  // parallel to the plane (edge-on): no area is hit
