@@ -17,4 +17,11 @@ chmod +x "$WORK/moved.sh"
 expect_exit 1 "a build against a moved camera" -- compare "$SET_MPI" "$WORK/moved.sh"
 grep -q "| differ | differ | differ: primary_hit" out.txt && pass "pixels, hit map and rays reported as differing" \
     || fail "differences not reported: $(grep tetra out.txt | head -3)"
+# The same pixels, hits and rays by another walk: only the statistics (steps, tests) differ.
+printf '#!/bin/bash\nexec "%s" "$@" --walk slices\n' "$SET_MPI" > "$WORK/slices.sh"
+chmod +x "$WORK/slices.sh"
+expect_exit 1 "a build against another walk" -- compare "$SET_MPI" "$WORK/slices.sh"
+grep -q "| identical | identical | identical | differ: JSON, summary |" out.txt \
+    && pass "statistics reported as differing where pixels, hits and rays agree" \
+    || fail "statistics difference not reported: $(grep tetra out.txt | head -3)"
 finish
