@@ -13,7 +13,10 @@ void Node::Dispatch(std::vector<char> m) {
     };
     switch (h.type) {
         case kMsgWorkRequest: need(host_, "host"); host_->OnWorkRequest(m); break;
-        case kMsgWork: need(pu_, "PU"); pu_->OnWork(m); break;
+        case kMsgWork:
+            need(pu_ || cachedPu_, "PU");
+            if (cachedPu_) cachedPu_->OnWork(m); else pu_->OnWork(m);
+            break;
         case kMsgListRequest:
         case kMsgBoxRequest: need(au_, "AU"); au_->OnRequests(std::move(m)); break;
         case kMsgBoxReply: need(pu_, "PU"); pu_->OnBoxReply(m); break;
@@ -44,6 +47,7 @@ bool Node::Step() {
     if (stopped_) return did;
     if (au_) did |= au_->Serve();
     if (pu_) did |= pu_->Step();
+    if (cachedPu_) did |= cachedPu_->Step();
     if (host_) did |= host_->Step();
     return did;
 }

@@ -10,6 +10,7 @@
 
 #include "au/au_role.h"
 #include "host/host_role.h"
+#include "pu/cached_pu.h"
 #include "pu/pu_role.h"
 #include "dist/rank_layout.h"
 #include "dist/router.h"
@@ -18,8 +19,9 @@ namespace setmpi {
 
 class Node {
 public:
-    Node(Router& router, const RankLayout& layout, HostRole* host, PuRole* pu, AuRole* au)
-        : router_(router), layout_(layout), host_(host), pu_(pu), au_(au) {}
+    Node(Router& router, const RankLayout& layout, HostRole* host, PuRole* pu, AuRole* au,
+         CachedPu* cachedPu = nullptr)
+        : router_(router), layout_(layout), host_(host), pu_(pu), au_(au), cachedPu_(cachedPu) {}
     // Returns whether anything arrived or was done.
     bool Step();
     bool Stopped() const { return stopped_; }
@@ -35,6 +37,7 @@ private:
     HostRole* host_;
     PuRole* pu_;
     AuRole* au_;
+    CachedPu* cachedPu_;  // --scheme cached: the PU, instead of pu_
     bool stopped_ = false;
     uint64_t forwardedForController_ = 0;
 };

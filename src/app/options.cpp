@@ -316,6 +316,17 @@ const std::vector<OptionSpec>& Specs() {
          [](Options& o, auto& n, auto& v) {
              o.render.seed = uint64_t(ParseInt(n, v, 0, INT64_MAX));
          }},
+        {"--scheme", "cached|requests", "cached",
+         "mpirun with SET: each PU keeps SET's bricks, built by the first AU and sent whole at "
+         "the set-up, and traces bands of the image as one process does (cached); or PUs ask "
+         "the AUs for the object lists of every ray window they walk, keeping nothing "
+         "(requests: the dissertation's PARALLEL_SET, 8.3; --cache-cells, --controller, "
+         "--batch, --in-flight, --window, --hot-slices, --storage and --k shape it)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "cached") o.dist.scheme = Scheme::kCached;
+             else if (v == "requests") o.dist.scheme = Scheme::kRequests;
+             else Bad(n, v, "cached or requests");
+         }},
         {"--roles", "split|merged", "split",
          "mpirun: host, PUs and AUs on their own ranks (split), or every rank both PU and AU "
          "with rank 0 also the host (merged, 8.3.7; np = 2 needs it)",
@@ -518,6 +529,7 @@ uint64_t DefaultMaxMemory() {
 ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     options.argv.assign(argv, argv + argc);
     const auto& specs = Specs();
+    std::vector<std::string> given;  // the options on the command line, by their names
     for (int i = 1; i < argc; ++i) {
         std::string arg = argv[i];
         if (arg == "-h" || arg == "--help") return ParseOutcome::kHelp;
@@ -548,6 +560,7 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
                 throw UsageError("option " + name + " takes no value");
             }
             spec->apply(options, name, value);
+            given.push_back(spec->names);
         } else {
             if (!options.scene.scenePath.empty()) {
                 throw UsageError("two scene files given: '" + options.scene.scenePath + "' and '" +
@@ -582,6 +595,19 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     }
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {
         throw UsageError("--model-costs goes with --model here");
+    }
+    if (options.dist.scheme == Scheme::kCached) {
+        // These shape the object-list requests, which the cached scheme's PUs never make: an
+        // option that would change nothing is a mistake worth naming.
+        for (const char* requestsOnly : {"--cache-cells", "--controller", "--batch",
+                                         "--in-flight", "--window", "--hot-slices",
+                                         "--storage", "--k"}) {
+            if (std::find(given.begin(), given.end(), requestsOnly) != given.end()) {
+                throw UsageError(std::string(requestsOnly) +
+                                 " shapes the PUs' object-list requests, and with --scheme "
+                                 "cached (the default) they make none: add --scheme requests");
+            }
+        }
     }
     if (options.accel.maxMemoryBytes == 0) options.accel.maxMemoryBytes = DefaultMaxMemory();
     return ParseOutcome::kRun;

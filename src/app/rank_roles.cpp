@@ -42,4 +42,22 @@ RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options&
     return r;
 }
 
+RankRoles MakeCachedRoles(Router& router, const RankLayout& layout, const Options& options,
+                          const Scene& scene, const FrameSpec& frame, const Accelerator* tracer,
+                          FrameBuffers* hostBuffers, ProgressBar* progress) {
+    RankRoles r;
+    const unsigned roles = layout.roles[size_t(router.Rank())];
+    if (roles & kRolePu) {
+        r.cachedPu = std::make_unique<CachedPu>(router, RoleSettingsOf(options), scene, frame,
+                                                *tracer);
+    }
+    if (roles & kRoleHost) {
+        r.host = std::make_unique<HostRole>(router, layout, RoleSettingsOf(options), *hostBuffers,
+                                            progress);
+    }
+    r.node = std::make_unique<Node>(router, layout, r.host.get(), nullptr, nullptr,
+                                    r.cachedPu.get());
+    return r;
+}
+
 }  // namespace setmpi

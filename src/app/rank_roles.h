@@ -10,6 +10,7 @@
 #include "au/au_role.h"
 #include "host/host_role.h"
 #include "host/set_distribution.h"
+#include "pu/cached_pu.h"
 #include "pu/pu_role.h"
 
 namespace setmpi {
@@ -20,6 +21,7 @@ struct RankRoles {
     std::unique_ptr<PuSetView> view;
     std::unique_ptr<AuRole> au;
     std::unique_ptr<PuRole> pu;
+    std::unique_ptr<CachedPu> cachedPu;  // --scheme cached, instead of pu
     std::unique_ptr<HostRole> host;
     std::unique_ptr<Node> node;
 };
@@ -28,5 +30,11 @@ struct RankRoles {
 RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options& options,
                         const Scene& scene, const FrameSpec& frame, SetDistribution& parts,
                         FrameBuffers* hostBuffers, ProgressBar* progress);
+
+// The cached scheme's roles: a host, and PUs over `tracer` (the bricks of the set-up); the
+// AUs built those and hold nothing further.
+RankRoles MakeCachedRoles(Router& router, const RankLayout& layout, const Options& options,
+                          const Scene& scene, const FrameSpec& frame, const Accelerator* tracer,
+                          FrameBuffers* hostBuffers, ProgressBar* progress);
 
 }  // namespace setmpi

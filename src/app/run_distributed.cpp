@@ -41,8 +41,21 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
 
     PhaseWatchdog watchdog(mpi, options.dist.timeoutSeconds);
     watchdog.Enter("the set-up (sending the structure out)");
-    // Set-up (8.3.1): the host builds SET and sends every rank its part.
-    SetDistribution parts = ShareStructure(scene, options, layout, rank);
+    const bool cached = options.dist.scheme == Scheme::kCached;
+    // Set-up (8.3.1). Cached: the first AU builds SET's bricks and every PU gets them whole.
+    // Requests: the host builds SET and sends every rank its part.
+    CachedSetup cachedSetup;
+    SetDistribution parts;
+    if (cached) {
+        cachedSetup = ShareBricks(scene, options, layout, rank);
+        const size_t none[3] = {0, 0, 0};
+        parts.storage = SliceStorage(options.dist.storage, options.dist.k,
+                                     int(layout.aus.size()), none);
+        parts.facts = cachedSetup.facts;
+        parts.structureBytes = cachedSetup.structureBytes;
+    } else {
+        parts = ShareStructure(scene, options, layout, rank);
+    }
     const double setupSeconds = Seconds(Clock::now() - t0);
     watchdog.Leave();
 
@@ -60,12 +73,15 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
         if (layout.auIndex[size_t(rank)] < 0) return size_t(0);
         return parts.storage.SlicesPerAu()[size_t(layout.auIndex[size_t(rank)])];
     }();
-    RankRoles roles = MakeRankRoles(router, layout, options, scene, frame, parts,
-                                    isHost ? &hostBuffers : nullptr, &progress);
+    RankRoles roles =
+        cached ? MakeCachedRoles(router, layout, options, scene, frame, cachedSetup.tracer.get(),
+                                 isHost ? &hostBuffers : nullptr, &progress)
+               : MakeRankRoles(router, layout, options, scene, frame, parts,
+                               isHost ? &hostBuffers : nullptr, &progress);
     Node& node = *roles.node;
     watchdog.Enter("the set-up (the AUs' box layouts)");
     // A PU with a cache walks the AUs' boxes itself: every AU's layout to every rank.
-    if (options.dist.cacheCells > 0) ShareUnitLayouts(layout, roles, isHost);
+    if (!cached && options.dist.cacheCells > 0) ShareUnitLayouts(layout, roles, isHost);
     watchdog.Leave();
 
     // The trace: every rank steps its roles until the host's stop arrives.
@@ -97,6 +113,10 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     if (roles.pu) {
         mine.render = roles.pu->Stats();
         mine.pu = roles.pu->Counters();
+    }
+    if (roles.cachedPu) {
+        mine.render = roles.cachedPu->Stats();
+        mine.pu = roles.cachedPu->Counters();
     }
     if (roles.au) {
         mine.au = roles.au->Counters();

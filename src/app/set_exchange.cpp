@@ -1,10 +1,12 @@
 #include "app/set_exchange.h"
 
+#include <chrono>
 #include <vector>
 
 #include "app/settings.h"
 #include "comm/mpi_session.h"
 #include "common/util/byte_pack.h"
+#include "dist/brick_transfer.h"
 #include "pu/cell_cache.h"
 
 namespace setmpi {
@@ -83,6 +85,51 @@ SetDistribution ShareStructure(const Scene& scene, const Options& options,
         }
     }
     return parts;
+}
+
+CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLayout& layout,
+                        int rank) {
+    using Clock = std::chrono::steady_clock;
+    const int builder = layout.aus.front();
+    const bool traces = (layout.roles[size_t(rank)] & kRolePu) != 0;
+    CachedSetup setup;
+    std::vector<char> bytes;
+    if (rank == builder) {
+        const auto t0 = Clock::now();
+        setup.tracer = std::make_unique<SetTracer>(scene, options.accel.set,
+                                                   SetStructure::DeferSlices{});
+        setup.buildSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        setup.structureBytes = setup.tracer->Bytes();
+        setup.facts.extra = {{"set_brick_records", setup.tracer->BrickRecords()},
+                             {"set_brick_grid_fine",
+                              setup.tracer->ChosenBrickGrid() == BrickGrid::kFine}};
+        BytePacker p;
+        p.PutVector(PackBricks(setup.tracer->Bricks(), setup.tracer->ChosenBrickGrid()));
+        p.Put(uint64_t(setup.structureBytes));
+        p.Put(setup.buildSeconds);
+        p.Put(uint64_t(setup.tracer->BrickRecords()));
+        p.Put(uint64_t(setup.tracer->ChosenBrickGrid() == BrickGrid::kFine));
+        bytes = std::move(p.bytes);
+    }
+    BroadcastBytes(bytes, builder);
+    if (rank != builder) {
+        ByteReader r(bytes);
+        const std::vector<char> packed = r.GetVector<char>();
+        setup.structureBytes = size_t(r.Get<uint64_t>());
+        setup.buildSeconds = r.Get<double>();
+        const uint64_t records = r.Get<uint64_t>(), fine = r.Get<uint64_t>();
+        setup.facts.extra = {{"set_brick_records", records}, {"set_brick_grid_fine", fine}};
+        bytes = {};
+        if (traces) {
+            BrickGrid grid = BrickGrid::kCoarse;
+            BrickIndex bricks = UnpackBricks(packed, grid);
+            setup.tracer = std::make_unique<SetTracer>(scene, options.accel.set,
+                                                       std::move(bricks), grid);
+        }
+    } else if (!traces) {
+        setup.tracer.reset();  // an AU that does not trace keeps nothing of it
+    }
+    return setup;
 }
 
 void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost) {

@@ -4,12 +4,28 @@
 // every rank.
 #pragma once
 
+#include <memory>
+
 #include "app/options.h"
+#include "common/set/tracer.h"
 #include "app/rank_roles.h"
 #include "dist/rank_layout.h"
 #include "host/set_distribution.h"
 
 namespace setmpi {
+
+// The cached scheme's set-up (--scheme cached): SET's brick walk built once, on the first
+// AU, and sent whole to every rank that traces (pu/cached_pu.h).
+struct CachedSetup {
+    std::unique_ptr<SetTracer> tracer;  // on the ranks that trace; null elsewhere
+    StructureFacts facts;
+    size_t structureBytes = 0;  // what the builder's tracer holds
+    double buildSeconds = 0;
+};
+
+// Collective: every rank calls it.
+CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLayout& layout,
+                        int rank);
 
 // Collective: every rank calls it. The host keeps only what its own roles need.
 SetDistribution ShareStructure(const Scene& scene, const Options& options,

@@ -89,15 +89,38 @@ std::vector<std::vector<char>> GatherBytes(const std::vector<char>& mine, int ro
     return out;
 }
 
+namespace {
+
+// Waits for a non-blocking collective, sleeping between tests (50 us, growing to 1 ms): a
+// blocking MPI_Bcast polls, and on an oversubscribed machine the ranks waiting for the root
+// would take the cores from the root that is still building what they wait for.
+void WaitSleeping(MPI_Request& request, const char* call) {
+    int sleepUs = 50;
+    for (;;) {
+        int done = 0;
+        CheckMpi(MPI_Test(&request, &done, MPI_STATUS_IGNORE), call);
+        if (done) return;
+        std::this_thread::sleep_for(std::chrono::microseconds(sleepUs));
+        sleepUs = std::min(1000, 2 * sleepUs);
+    }
+}
+
+}  // namespace
+
 void BroadcastBytes(std::vector<char>& bytes, int root) {
     unsigned long long n = bytes.size();
-    CheckMpi(MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD), "MPI_Bcast");
+    MPI_Request request;
+    CheckMpi(MPI_Ibcast(&n, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD, &request),
+             "MPI_Ibcast");
+    WaitSleeping(request, "MPI_Ibcast");
     bytes.resize(size_t(n));
     // In pieces below 2 GiB: MPI counts are ints.
     constexpr size_t kPiece = size_t(1) << 30;
     for (size_t at = 0; at < bytes.size(); at += kPiece) {
         const int len = int(std::min(kPiece, bytes.size() - at));
-        CheckMpi(MPI_Bcast(bytes.data() + at, len, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
+        CheckMpi(MPI_Ibcast(bytes.data() + at, len, MPI_BYTE, root, MPI_COMM_WORLD, &request),
+                 "MPI_Ibcast");
+        WaitSleeping(request, "MPI_Ibcast");
     }
 }
 

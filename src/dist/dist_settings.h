@@ -21,8 +21,14 @@ enum class Schedule { kOnDemand, kRoundRobin };
 enum class Controller { kReplicated, kHost, kRank };
 enum class Topology { kHypercube, kFull };
 enum class FaultKind { kNone, kKill, kHang };
+// How a PU gets the structure it walks: it keeps SET's bricks, sent whole at the set-up, and
+// traces bands of the image as the single process does (cached); or it asks the AUs for the
+// object lists of every ray window it walks (requests: the dissertation's PARALLEL_SET,
+// nothing kept unless --cache-cells).
+enum class Scheme { kCached, kRequests };
 
 struct DistributedOptions {
+    Scheme scheme = Scheme::kCached;
     Roles roles = Roles::kSplit;
     int aus = 0;  // --au: AUs in split mode; 0: one per 8 ranks (at least 1)
     StorageScheme storage = StorageScheme::kConsecutive;

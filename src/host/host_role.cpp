@@ -17,6 +17,11 @@ HostRole::HostRole(Router& router, const RankLayout& layout, const RoleSettings&
 }
 
 void HostRole::Give(int pu, uint32_t n) {
+    // The cached scheme's PUs trace whole bands of rows (pu/cached_pu.h): deal in bands.
+    if (options_.dist.scheme == Scheme::kCached) {
+        const uint32_t band = uint32_t(Renderer::kTileSide) * uint32_t(buffers_.gridWidth);
+        n = std::max(band, n / band * band);
+    }
     n = std::min(n, total_ - next_);
     WorkRange r{next_, n};
     for (uint32_t k = next_; k < next_ + n; ++k) owner_[k] = uint32_t(pu);
@@ -68,8 +73,13 @@ bool HostRole::Step() {
     bool did = false;
     if (options_.dist.schedule == Schedule::kRoundRobin && next_ < total_) {
         // Dealt in turn, each PU holding at most two windows of trees in flight.
-        const uint32_t chunk = uint32_t(std::max(1, options_.dist.inFlight / 2));
-        const uint32_t cap = uint32_t(2 * std::max(1, options_.dist.inFlight));
+        uint32_t chunk = uint32_t(std::max(1, options_.dist.inFlight / 2));
+        uint32_t cap = uint32_t(2 * std::max(1, options_.dist.inFlight));
+        if (options_.dist.scheme == Scheme::kCached) {
+            // A band each, and the next one dealt while the PU traces it.
+            chunk = uint32_t(Renderer::kTileSide) * uint32_t(buffers_.gridWidth);
+            cap = 2 * chunk;
+        }
         const size_t n = layout_.pus.size();
         // Round the PUs in turn, giving each a chunk, until every one is at its cap.
         for (size_t full = 0; next_ < total_ && full < n;) {

@@ -155,6 +155,29 @@ SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
 
 SetStructure::SetStructure(const Scene& scene, const SetOptions& options,
                            const std::vector<uint32_t>& initialIds)
+    : SetStructure(scene, options, DeferSlices{}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    insertedIds_.clear();
+    extents_.assign(scene.NumPrims(), Aabb{});
+    slicesBuilt_ = true;
+    Insert(initialIds);
+    stats_.buildSeconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void SetStructure::BuildSlices() {
+    if (slicesBuilt_) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<uint32_t> ids = std::move(insertedIds_);
+    insertedIds_.clear();
+    extents_.assign(scene_.NumPrims(), Aabb{});
+    slicesBuilt_ = true;
+    Insert(ids);
+    stats_.buildSeconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+SetStructure::SetStructure(const Scene& scene, const SetOptions& options, DeferSlices)
     : scene_(scene), options_(options) {
     const auto t0 = std::chrono::steady_clock::now();
     box_ = scene.bounds;
@@ -181,7 +204,10 @@ SetStructure::SetStructure(const Scene& scene, const SetOptions& options,
             minSpacing_[a] = MinSpacing(coords);
         }
     }
-    Insert(initialIds);
+    insertedIds_ = ids;
+    extents_.resize(scene_.NumPrims());
+    for (uint32_t id : ids) extents_[id] = ExtentOf(id);
+    slicesBuilt_ = false;
     stats_.buildSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -222,6 +248,7 @@ void SetStructure::AddPrimitiveEntries(uint32_t id,
 }
 
 void SetStructure::Insert(const std::vector<uint32_t>& requested) {
+    BuildSlices();  // an insertion rebuilds slices, so they must be there
     std::vector<uint32_t> primIds;
     for (uint32_t id : requested) {
         if (id < scene_.NumPrims() && !(scene_.prims[id].flags & kDegenerate) &&

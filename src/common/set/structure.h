@@ -152,6 +152,16 @@ public:
     // that building with all of them gives.
     SetStructure(const Scene& scene, const SetOptions& options,
                  const std::vector<uint32_t>& initialIds);
+    // The box, the scale and the extents of every non-degenerate primitive, but no slices
+    // yet: what the brick walk needs (a PU of the distributed run's cached scheme, whose
+    // bricks come from the AUs). BuildSlices adds them, giving what the first constructor
+    // gives; only the slice walk (rays from far outside the scene) needs them.
+    struct DeferSlices {
+        explicit DeferSlices() = default;
+    };
+    SetStructure(const Scene& scene, const SetOptions& options, DeferSlices);
+    bool SlicesBuilt() const { return slicesBuilt_; }
+    void BuildSlices();
 
     const Scene& GetScene() const { return scene_; }
     const SetOptions& Options() const { return options_; }
@@ -221,6 +231,7 @@ private:
     ColumnIndex columns_[3];
     std::vector<uint32_t> insertedIds_;  // ascending
     std::vector<Aabb> extents_;          // by id
+    bool slicesBuilt_ = true;
     size_t blankNodesLeft_ = 0;      // during MarkBlankVolumes only
     SetStats stats_;
 };

@@ -22,12 +22,29 @@ SetTracer::SetTracer(const Scene& scene, const SetOptions& options,
     RebuildWalkIndexes();
 }
 
-void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
-    set_.Insert(primIds);
+SetTracer::SetTracer(const Scene& scene, const SetOptions& options, SetStructure::DeferSlices)
+    : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
+    if (options.walk != SetWalk::kBricks) set_.BuildSlices();
     RebuildWalkIndexes();
 }
 
-void SetTracer::RebuildWalkIndexes() {
+SetTracer::SetTracer(const Scene& scene, const SetOptions& options, BrickIndex bricks,
+                     BrickGrid chosenGrid)
+    : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
+    if (options.walk != SetWalk::kBricks) set_.BuildSlices();
+    BuildMarksAndLocator();
+    if (options.walk == SetWalk::kBricks) {
+        bricks_ = std::move(bricks);
+        chosenGrid_ = chosenGrid;
+    }
+}
+
+void SetTracer::EnsureSlices() const {
+    // Built once, whichever thread's ray needs them first; the others wait for it.
+    std::call_once(slicesOnce_, [this] { const_cast<SetStructure&>(set_).BuildSlices(); });
+}
+
+std::vector<ExtentPiece> SetTracer::BuildMarksAndLocator() {
     // The new marking's pieces serve the brick walk; the slice walk's slices hold the whole
     // extents, so with it the Initial_List does too.
     const bool bricks = set_.Options().walk == SetWalk::kBricks;
@@ -35,7 +52,17 @@ void SetTracer::RebuildWalkIndexes() {
         ExtentPieces(set_, bricks && (set_.Options().marking & kMarkNew));
     marks_ = SetMarks(scene_, set_.Options().marking);
     locator_ = std::make_unique<ExtentLocator>(pieces, set_.Box());
-    if (!bricks) return;
+    return pieces;
+}
+
+void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
+    set_.Insert(primIds);
+    RebuildWalkIndexes();
+}
+
+void SetTracer::RebuildWalkIndexes() {
+    const std::vector<ExtentPiece> pieces = BuildMarksAndLocator();
+    if (set_.Options().walk != SetWalk::kBricks) return;
     const BrickGrid grid = set_.Options().brickGrid;
     chosenGrid_ = grid == BrickGrid::kFine ? BrickGrid::kFine : BrickGrid::kCoarse;
     bricks_ = BuildBrickIndex(pieces, set_.Box(), set_.Scale(),
@@ -176,6 +203,7 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
     if (bricksUsable) {
         WalkBricks<kAnyHit>(frame, ctx, best, tStart, tEnd, test);
     } else {
+        EnsureSlices();  // deferred slices (an atomic check once built)
         WalkSlices<kAnyHit>(ray, ctx, best, tStart, tEnd, test);
     }
 }

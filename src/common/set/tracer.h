@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 
 #include "common/accel/accel.h"
 #include "common/set/extent_locator.h"
@@ -21,6 +22,14 @@ public:
     // Over the given primitives only; Insert adds more (5.9.1).
     SetTracer(const Scene& scene, const SetOptions& options,
               const std::vector<uint32_t>& initialIds);
+    // The brick walk's indexes only, the slices deferred until a ray needs the slice walk
+    // (a ray from far outside the scene, BrickIndex::margin): the same walk and hits, less
+    // to build. The set-up of the distributed run's cached scheme.
+    SetTracer(const Scene& scene, const SetOptions& options, SetStructure::DeferSlices);
+    // Over bricks built elsewhere (by the AUs, from the same scene and options): the same
+    // tracer as the one that built them, its slices deferred likewise.
+    SetTracer(const Scene& scene, const SetOptions& options, BrickIndex bricks,
+              BrickGrid chosenGrid);
     void Insert(const std::vector<uint32_t>& primIds);
     std::string Name() const override { return "set"; }
     Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
@@ -41,6 +50,10 @@ public:
 
 private:
     void RebuildWalkIndexes();
+    // The marks and the Initial_List's locator, from the structure's extents.
+    std::vector<ExtentPiece> BuildMarksAndLocator();
+    // Builds deferred slices on the first ray that needs them (any thread).
+    void EnsureSlices() const;
     // The estimated cost of the current bricks on a fixed sample of rays through the scene.
     double SampleBrickCost(const std::vector<ExtentPiece>& pieces) const;
     // Leaves in `best` the nearest hit (kAnyHit: any hit) in the ray's interval: the
@@ -61,6 +74,7 @@ private:
 
     const Scene& scene_;
     SetStructure set_;
+    mutable std::once_flag slicesOnce_;
     std::unique_ptr<ExtentLocator> locator_;
     BrickIndex bricks_;  // empty unless the walk is kBricks
     BrickGrid chosenGrid_ = BrickGrid::kCoarse;

@@ -725,7 +725,7 @@ TEST(SetStructureInsert, FixedCellSizeComesFromTheWholeScene) {
 TEST(SetStructureInsert, EmptyStartAndIdsToLeaveOut) {
     const Scene hand = HandScene();
     // From nothing: no slices, no cells; then everything.
-    SetStructure set(hand, CountOptions(4, 2), {});
+    SetStructure set(hand, CountOptions(4, 2), std::vector<uint32_t>{});
     EXPECT_EQ(set.NumSlicesTotal(), 0u);
     EXPECT_EQ(set.Stats().cells, 0u);
     set.Insert({2, 0});

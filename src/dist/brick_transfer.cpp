@@ -1,0 +1,43 @@
+#include "dist/brick_transfer.h"
+
+#include <stdexcept>
+#include <type_traits>
+
+#include "common/util/byte_pack.h"
+
+namespace setmpi {
+
+static_assert(std::is_trivially_copyable_v<BoxGrid>);
+static_assert(std::is_trivially_copyable_v<BrickIndex::Fine>);
+
+std::vector<char> PackBricks(const BrickIndex& b, BrickGrid chosenGrid) {
+    BytePacker p;
+    p.Put(uint32_t(chosenGrid));
+    p.Put(b.coarse);
+    p.PutVector(b.fine);
+    p.PutVector(b.start);
+    p.PutVector(b.blocks);
+    p.Put(uint64_t(b.nRecords));
+    p.Put(b.margin);
+    return p.bytes;
+}
+
+BrickIndex UnpackBricks(const std::vector<char>& bytes, BrickGrid& chosenGrid) {
+    ByteReader r(bytes);
+    BrickIndex b;
+    chosenGrid = BrickGrid(r.Get<uint32_t>());
+    b.coarse = r.Get<BoxGrid>();
+    b.fine = r.GetVector<BrickIndex::Fine>();
+    b.start = r.GetVector<uint32_t>();
+    b.blocks = r.GetVector<FaceBlock>();
+    b.nRecords = size_t(r.Get<uint64_t>());
+    b.margin = r.Get<float>();
+    if (!r.AtEnd()) throw std::runtime_error("packed bricks: bytes left over");
+    // The walk reads start[k]..start[k+1] into blocks: the offsets must stay inside.
+    if (!b.start.empty() && size_t(b.start.back()) != b.blocks.size()) {
+        throw std::runtime_error("packed bricks: offsets do not match the blocks");
+    }
+    return b;
+}
+
+}  // namespace setmpi

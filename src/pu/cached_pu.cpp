@@ -1,0 +1,94 @@
+#include "pu/cached_pu.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace setmpi {
+namespace {
+
+// A PU asks for this many bands at a time, and again while it still has one to trace, so
+// the next arrives before it runs dry (a band of a 2049-point-wide grid is some 30 ms).
+constexpr uint32_t kBandsAsked = 4;
+
+}  // namespace
+
+uint32_t CachedPu::BandPoints(const FrameSpec& frame) {
+    return uint32_t(Renderer::kTileSide) * uint32_t(frame.GridWidth());
+}
+
+CachedPu::CachedPu(Router& router, const RoleSettings& options, const Scene& scene,
+                   const FrameSpec& frame, const Accelerator& accel)
+    : router_(router),
+      options_(options),
+      frame_(frame),
+      renderer_(scene, accel, options.render, frame) {
+    buffers_.Resize(frame.GridWidth(), frame.GridHeight());
+}
+
+void CachedPu::OnWork(const std::vector<char>& m) {
+    const MsgHeader& h = HeaderOf(m);
+    const WorkRange* ranges = ItemsOf<WorkRange>(m);
+    askedForWork_ = false;
+    if (h.count == 0) noMoreWork_ = true;  // the host has nothing left
+    const uint32_t band = BandPoints(frame_), gw = uint32_t(frame_.GridWidth());
+    for (uint32_t i = 0; i < h.count; ++i) {
+        const WorkRange& r = ranges[i];
+        // The host deals whole bands (the last may be shorter): the tiles of the packets are
+        // then the single process's, and so are the steps.
+        if (r.first % band != 0 || (r.count % gw) != 0) {
+            throw std::runtime_error("start rays " + std::to_string(r.first) + " + " +
+                                     std::to_string(r.count) + " from rank " +
+                                     std::to_string(h.src) + " are not whole bands of " +
+                                     std::to_string(band));
+        }
+        for (uint32_t k = r.first; k < r.first + r.count; k += band) {
+            input_.push_back(WorkRange{k, std::min(band, r.first + r.count - k)});
+        }
+        queued_ += r.count;
+    }
+}
+
+bool CachedPu::Step() {
+    AskForWork();
+    if (input_.empty()) return false;
+    const WorkRange r = input_.front();
+    input_.pop_front();
+    queued_ -= r.count;
+    AskForWork();  // ahead: the next bands come while this one is traced
+    const uint32_t gw = uint32_t(frame_.GridWidth());
+    std::vector<int> rows;
+    for (uint32_t row = r.first / gw; row < (r.first + r.count) / gw; ++row) rows.push_back(int(row));
+    RenderStats band;
+    renderer_.RenderRows(rows, buffers_, band, nullptr);
+    stats_ += band;
+    counters_.startRays += r.count;
+
+    std::vector<PointResult> results(r.count);
+    for (uint32_t q = 0; q < r.count; ++q) {
+        const size_t k = size_t(r.first) + q;
+        PointResult& p = results[q];
+        p.k = uint32_t(k);
+        p.primId = buffers_.ids[k];
+        p.t = buffers_.t[k];
+        p.cosine = buffers_.cosine[k];
+        p.color[0] = buffers_.color[k].x, p.color[1] = buffers_.color[k].y,
+        p.color[2] = buffers_.color[k].z;
+        p.cost[0] = buffers_.cost[k].x, p.cost[1] = buffers_.cost[k].y,
+        p.cost[2] = buffers_.cost[k].z;
+    }
+    // The band's rays ride on its first point: the host checks their sum against the PUs'.
+    results[0].rays = uint32_t(band.Total().rays);
+    router_.Send(0, kMsgResults, 0, uint32_t(results.size()), results.data(),
+                 results.size() * sizeof(PointResult));
+    return true;
+}
+
+void CachedPu::AskForWork() {
+    if (options_.dist.schedule != Schedule::kOnDemand) return;  // the host deals in turn
+    if (askedForWork_ || noMoreWork_ || input_.size() > 1) return;
+    router_.Send(0, kMsgWorkRequest, kBandsAsked * BandPoints(frame_) - queued_, 0, nullptr, 0);
+    askedForWork_ = true;
+}
+
+}  // namespace setmpi

@@ -1,0 +1,53 @@
+// A processor unit of the cached scheme (--scheme cached, the default): it keeps what the
+// set-up sent it, SET's bricks as the single process builds them, and traces whole bands of
+// the image with the single-process renderer (packets, and --threads, included), so its walk
+// costs what the single process's costs and asks nobody for object lists. The host hands out
+// bands of kTileSide grid rows on demand (the PU asks before it runs dry) and takes back
+// each band's final intensities.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "common/accel/accel.h"
+#include "common/render/render.h"
+#include "dist/dist_settings.h"
+#include "dist/messages.h"
+#include "dist/rank_layout.h"
+#include "dist/router.h"
+#include "pu/pu_role.h"
+
+namespace setmpi {
+
+class CachedPu {
+public:
+    CachedPu(Router& router, const RoleSettings& options, const Scene& scene,
+             const FrameSpec& frame, const Accelerator& accel);
+    void OnWork(const std::vector<char>& message);
+    // Traces one band of the start rays it holds and sends its results; asks for more ahead.
+    // Returns whether it did anything.
+    bool Step();
+    const RenderStats& Stats() const { return stats_; }
+    const PuCounters& Counters() const { return counters_; }
+    // Grid points in one band: the unit the host deals in this scheme.
+    static uint32_t BandPoints(const FrameSpec& frame);
+
+private:
+    void AskForWork();
+
+    Router& router_;
+    const RoleSettings options_;
+    FrameSpec frame_;
+    Renderer renderer_;
+    FrameBuffers buffers_;
+    RenderStats stats_;
+    PuCounters counters_;
+    std::deque<WorkRange> input_;  // bands not traced yet
+    uint32_t queued_ = 0;          // grid points in input_
+    bool askedForWork_ = false;
+    bool noMoreWork_ = false;
+};
+
+}  // namespace setmpi
