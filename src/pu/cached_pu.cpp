@@ -7,9 +7,11 @@
 namespace setmpi {
 namespace {
 
-// A PU asks for this many bands at a time, and again while it still has one to trace, so
-// the next arrives before it runs dry (a band of a 2049-point-wide grid is some 30 ms).
-constexpr uint32_t kBandsAsked = 4;
+// A PU asks for work once it holds fewer than kBandsLow bands, for up to kBandsAsked: on the
+// hypercube its request and the answer are forwarded by ranks that are tracing a band
+// themselves (some 30-60 ms at 2049-3073 points a row), so a round trip of three hops can
+// take several bands' time, and the PU must not run dry meanwhile.
+constexpr uint32_t kBandsLow = 4, kBandsAsked = 8;
 
 }  // namespace
 
@@ -22,9 +24,7 @@ CachedPu::CachedPu(Router& router, const RoleSettings& options, const Scene& sce
     : router_(router),
       options_(options),
       frame_(frame),
-      renderer_(scene, accel, options.render, frame) {
-    buffers_.Resize(frame.GridWidth(), frame.GridHeight());
-}
+      renderer_(scene, accel, options.render, frame) {}
 
 void CachedPu::OnWork(const std::vector<char>& m) {
     const MsgHeader& h = HeaderOf(m);
@@ -59,6 +59,8 @@ bool CachedPu::Step() {
     const uint32_t gw = uint32_t(frame_.GridWidth());
     std::vector<int> rows;
     for (uint32_t row = r.first / gw; row < (r.first + r.count) / gw; ++row) rows.push_back(int(row));
+    // The buffers hold the band only: a PU needs no image of its own.
+    buffers_.ResizeBand(int(gw), rows.front(), int(rows.size()));
     RenderStats band;
     renderer_.RenderRows(rows, buffers_, band, nullptr);
     stats_ += band;
@@ -66,9 +68,9 @@ bool CachedPu::Step() {
 
     std::vector<PointResult> results(r.count);
     for (uint32_t q = 0; q < r.count; ++q) {
-        const size_t k = size_t(r.first) + q;
+        const size_t k = buffers_.At(size_t(r.first) + q);
         PointResult& p = results[q];
-        p.k = uint32_t(k);
+        p.k = r.first + q;
         p.primId = buffers_.ids[k];
         p.t = buffers_.t[k];
         p.cosine = buffers_.cosine[k];
@@ -86,7 +88,7 @@ bool CachedPu::Step() {
 
 void CachedPu::AskForWork() {
     if (options_.dist.schedule != Schedule::kOnDemand) return;  // the host deals in turn
-    if (askedForWork_ || noMoreWork_ || input_.size() > 1) return;
+    if (askedForWork_ || noMoreWork_ || input_.size() >= kBandsLow) return;
     router_.Send(0, kMsgWorkRequest, kBandsAsked * BandPoints(frame_) - queued_, 0, nullptr, 0);
     askedForWork_ = true;
 }

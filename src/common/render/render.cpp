@@ -33,10 +33,13 @@ TraceCounters RenderStats::Total() const {
     return t;
 }
 
-void FrameBuffers::Resize(int w, int h) {
+void FrameBuffers::Resize(int w, int h) { ResizeBand(w, 0, h); }
+
+void FrameBuffers::ResizeBand(int w, int row0, int rows) {
     gridWidth = w;
-    gridHeight = h;
-    const size_t n = size_t(w) * size_t(h);
+    gridHeight = rows;
+    firstPoint = size_t(row0) * size_t(w);
+    const size_t n = size_t(w) * size_t(rows);
     ids.assign(n, -1);
     t.assign(n, kInf);
     cosine.assign(n, 0.0f);
@@ -93,8 +96,8 @@ double HashUniform(uint64_t k, uint64_t stream) {
 
 bool Renderer::TraceRandomRay(const Ray& ray, const Hit& hit, size_t k, FrameBuffers& buffers,
                               TraceContext& ctx, RenderStats& stats, Vec3& start) const {
-    buffers.ids[k] = -1;
-    buffers.t[k] = kInf;
+    buffers.ids[buffers.At(k)] = -1;
+    buffers.t[buffers.At(k)] = kInf;
     if (!hit.Valid()) return false;
     const Vec3 p = ray.origin + hit.t * ray.dir;
     Vec3 n = GeometricNormal(scene_, uint32_t(hit.primId), p);
@@ -111,8 +114,8 @@ bool Renderer::TraceRandomRay(const Ray& ray, const Hit& hit, size_t k, FrameBuf
     ctx.counters = TraceCounters{};
     if (h.Valid()) {
         ++stats.secondaryHit;
-        buffers.ids[k] = h.primId;
-        buffers.t[k] = h.t;
+        buffers.ids[buffers.At(k)] = h.primId;
+        buffers.t[buffers.At(k)] = h.t;
     }
     return true;
 }
@@ -128,7 +131,7 @@ void Renderer::TraceSecondary(const Ray& ray, const Hit& hit, size_t k, FrameBuf
     if (!TraceRandomRay(ray, hit, k, buffers, ctx, stats, start)) return;
     size_t seen = 0;
     for (size_t li = 0; li < scene_.lights.size(); ++li) seen += LightSeen(start, li, ctx, stats);
-    buffers.color[k] = SeenShare(seen);
+    buffers.color[buffers.At(k)] = SeenShare(seen);
 }
 
 Hit Renderer::TraceEye(const Ray& ray, size_t k, bool record, FrameBuffers& buffers,
@@ -145,11 +148,11 @@ void Renderer::RecordEye(const Ray& ray, const Hit& hit, size_t k, bool record,
                          FrameBuffers& buffers, RenderStats& stats) const {
     if (hit.Valid()) ++stats.primaryHit;
     if (record) {
-        buffers.ids[k] = hit.primId;
-        buffers.t[k] = hit.Valid() ? hit.t : kInf;
+        buffers.ids[buffers.At(k)] = hit.primId;
+        buffers.t[buffers.At(k)] = hit.Valid() ? hit.t : kInf;
         if (hit.Valid()) {
             const Vec3 p = ray.origin + hit.t * ray.dir;
-            buffers.cosine[k] =
+            buffers.cosine[buffers.At(k)] =
                 std::abs(glm::dot(ray.dir, GeometricNormal(scene_, uint32_t(hit.primId), p)));
         }
     }
@@ -211,16 +214,16 @@ void Renderer::TracePoint(int i, int row, FrameBuffers& buffers, TraceContext& c
     // The point's cost, only when --aov cost asks for it: Total() sums every counter.
     const TraceCounters before = options_.aovCost ? stats.Total() : TraceCounters{};
     if (sampled) {
-        buffers.color[k] = SamplePixel(i, row, k, buffers, ctx, stats);
+        buffers.color[buffers.At(k)] = SamplePixel(i, row, k, buffers, ctx, stats);
     } else {
         const Ray ray = GridRay(i, row);
         const Hit hit = TraceEye(ray, k, true, buffers, ctx, stats);
-        if (options_.mode == Mode::kShade) buffers.color[k] = Shade(ray, hit, 1, 1.0f, ctx, stats);
+        if (options_.mode == Mode::kShade) buffers.color[buffers.At(k)] = Shade(ray, hit, 1, 1.0f, ctx, stats);
         if (options_.mode == Mode::kSecondary) TraceSecondary(ray, hit, k, buffers, ctx, stats);
     }
     if (!options_.aovCost) return;
     const TraceCounters after = stats.Total();
-    buffers.cost[k] = Vec3(float(after.attempted - before.attempted),
+    buffers.cost[buffers.At(k)] = Vec3(float(after.attempted - before.attempted),
                            float(after.steps - before.steps),
                            float((after.attempted + after.avoided + after.rejectedByFace +
                                   after.skippedByMarks) -
@@ -275,7 +278,7 @@ void Renderer::ShadeTile(const Ray* rays, const Hit* hits, const size_t* ks, siz
     if (shadowsFirst) TraceTileShadows(rays, hits, n, lit, ctx, stats);
     for (size_t q = 0; q < n; ++q) {
         const LitPoint* known = shadowsFirst && hits[q].Valid() ? &lit[q] : nullptr;
-        buffers.color[ks[q]] = Shade(rays[q], hits[q], 1, 1.0f, ctx, stats, known);
+        buffers.color[buffers.At(ks[q])] = Shade(rays[q], hits[q], 1, 1.0f, ctx, stats, known);
     }
 }
 
@@ -339,7 +342,7 @@ void Renderer::TraceTileSecondary(const Ray* rays, const Hit* hits, const size_t
         n, [&](size_t q, size_t li, Ray& ray) { return leaves[q] && ShadowRay(start[q], li, ray); },
         [&](size_t q, size_t, bool occluded) { seen[q] += occluded ? 0 : 1; }, ctx, stats);
     for (size_t q = 0; q < n; ++q) {
-        if (leaves[q]) buffers.color[ks[q]] = SeenShare(seen[q]);
+        if (leaves[q]) buffers.color[buffers.At(ks[q])] = SeenShare(seen[q]);
     }
 }
 

@@ -48,7 +48,13 @@ struct FrameBuffers {
     // Distributed runs with --aov cost: the AU that sent each grid point's first object list
     // (-1: none; empty in a single process).
     std::vector<int32_t> firstAu;
+    // The grid point the buffers' first element holds: 0 for a whole grid, a band's first
+    // point on a PU of the cached scheme (which holds one band, not the image).
+    size_t firstPoint = 0;
+    size_t At(size_t k) const { return k - firstPoint; }
     void Resize(int w, int h);
+    // Rows [row0, row0 + rows) of a grid w wide.
+    void ResizeBand(int w, int row0, int rows);
 };
 
 class Renderer {
