@@ -104,6 +104,8 @@ RankTotals UnpackTotals(const std::vector<char>& bytes) {
 
 const char* Name(Topology t) { return t == Topology::kFull ? "full" : "hypercube"; }
 const char* Name(Roles r) { return r == Roles::kMerged ? "merged" : "split"; }
+const char* Name(Scheme s) { return s == Scheme::kCached ? "cached" : "requests"; }
+
 const char* Name(Schedule s) { return s == Schedule::kRoundRobin ? "round-robin" : "on-demand"; }
 const char* Name(Controller c) {
     return c == Controller::kHost ? "host" : c == Controller::kRank ? "rank" : "replicated";
@@ -115,6 +117,7 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
     MpiReport& m = report.mpi;
     m.distributed = true;
     m.layout = layout.Describe();
+    m.scheme = Name(o.dist.scheme);
     m.topology = Name(o.dist.topology);
     m.roles = Name(o.dist.roles);
     m.schedule = Name(o.dist.schedule);

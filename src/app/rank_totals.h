@@ -47,6 +47,7 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
 const char* Name(Topology t);
 const char* Name(Roles r);
 const char* Name(Schedule s);
+const char* Name(Scheme s);
 const char* Name(Controller c);
 
 }  // namespace setmpi

@@ -35,8 +35,8 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     const bool isHost = rank == 0;
     const Scene& scene = prepared.scene;
     if (isHost && !options.quiet) {
-        std::fprintf(stderr, "set_mpi: %d ranks, %s roles: %s\n", size, Name(options.dist.roles),
-                     layout.Describe().c_str());
+        std::fprintf(stderr, "set_mpi: %d ranks, %s roles, %s scheme: %s\n", size,
+                     Name(options.dist.roles), Name(options.dist.scheme), layout.Describe().c_str());
     }
 
     PhaseWatchdog watchdog(mpi, options.dist.timeoutSeconds);

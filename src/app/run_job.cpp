@@ -1,6 +1,7 @@
 #include "app/run_job.h"
 #include "app/rank_totals.h"
 #include "app/run_distributed.h"
+#include "app/scene_exchange.h"
 
 #include <unistd.h>
 
@@ -100,7 +101,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const bool isHost = mpi.Rank() == 0;
     mpi.SetRole(mpi.Size() == 1 ? "host+PU+AU" : (isHost ? "host" : "PU"));
 
-    PreparedScene prepared = PrepareScene(options.scene);
+    // Under mpirun the host reads the scene and the others take it from its broadcast.
+    PreparedScene prepared =
+        mpi.Size() > 1 ? ShareScene(options.scene, mpi.Rank()) : PrepareScene(options.scene);
     const Scene& scene = prepared.scene;
     if (isHost && !options.quiet) {
         for (const auto& w : prepared.warnings) {

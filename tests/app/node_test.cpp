@@ -17,6 +17,8 @@
 #include "app/rank_roles.h"
 #include "app/settings.h"
 #include "host/set_distribution.h"
+#include "common/set/tracer.h"
+#include "dist/brick_transfer.h"
 #include "dist/hypercube.h"
 #include "support/inproc_transport.h"
 #include "support/single_render.h"
@@ -33,12 +35,14 @@ struct Distributed {
     uint64_t requests = 0, served = 0;  // <ray, window> requests sent by PUs, served by AUs
     uint64_t cacheHits = 0, boxRequests = 0;
     RankLayout layout;
+    Scheme scheme = Scheme::kCached;
     std::vector<RouterStats> routers;
 };
 
 Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     const FrameSpec frame = CameraFrame(scene, o.scene.spd);
     Distributed d;
+    d.scheme = o.dist.scheme;
     d.layout = RankLayout::Make(np, o.dist);
     d.buffers.Resize(frame.GridWidth(), frame.GridHeight());
     testutil::InProcNetwork net(np);
@@ -46,14 +50,32 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     std::vector<std::unique_ptr<Router>> routers;
     std::vector<SetDistribution> parts;
     std::vector<RankRoles> roles;
+    const bool cached = o.dist.scheme == Scheme::kCached;
+    // The cached scheme's set-up as ShareBricks does it: built once, each PU's copy from bytes.
+    std::vector<std::unique_ptr<SetTracer>> tracers(static_cast<size_t>(np));
+    std::vector<char> packed;
+    if (cached) {
+        const SetTracer built(scene, o.accel.set, SetStructure::DeferSlices{});
+        packed = PackBricks(built.Bricks(), built.ChosenBrickGrid());
+    }
     for (int r = 0; r < np; ++r) {
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
-        parts.push_back(DistributeSet(scene, o.accel.set, o.dist, int(d.layout.aus.size())));
+        if (cached) {
+            BrickGrid grid;
+            BrickIndex bricks = UnpackBricks(packed, grid);
+            tracers[size_t(r)] = std::make_unique<SetTracer>(scene, o.accel.set, std::move(bricks), grid);
+            parts.emplace_back();
+        } else {
+            parts.push_back(DistributeSet(scene, o.accel.set, o.dist, int(d.layout.aus.size())));
+        }
     }
     for (int r = 0; r < np; ++r) {
-        roles.push_back(MakeRankRoles(*routers[size_t(r)], d.layout, o, scene, frame, parts[size_t(r)],
-                                      r == 0 ? &d.buffers : nullptr, nullptr));
+        FrameBuffers* host = r == 0 ? &d.buffers : nullptr;
+        roles.push_back(cached ? MakeCachedRoles(*routers[size_t(r)], d.layout, o, scene, frame,
+                                                 tracers[size_t(r)].get(), host, nullptr)
+                               : MakeRankRoles(*routers[size_t(r)], d.layout, o, scene, frame,
+                                               parts[size_t(r)], host, nullptr));
     }
     if (o.dist.cacheCells > 0) {
         std::vector<UnitLayout> layouts;
@@ -77,6 +99,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
         }
     }
     for (auto& rr : roles) {
+        if (rr.cachedPu) d.stats += rr.cachedPu->Stats();
         if (rr.pu) {
             d.stats += rr.pu->Stats();
             d.requests += rr.pu->Counters().requests;
@@ -110,9 +133,14 @@ void ExpectSame(const SingleRender& s, const Distributed& d) {
     // The ray counts of interface.md's "rays" section.
     ExpectSameRayCounts(d.stats, s.stats);
     EXPECT_EQ(d.raysReported, s.stats.Total().rays);
-    // Every request sent was served once, and the AUs did take part.
+    // Every request sent was served once, and the AUs did take part (the request scheme), or
+    // none was made (cached).
     EXPECT_EQ(d.requests, d.served);
-    EXPECT_GT(d.served, 0u);
+    if (d.scheme == Scheme::kRequests) {
+        EXPECT_GT(d.served, 0u);
+    } else {
+        EXPECT_EQ(d.served, 0u);
+    }
 }
 
 Scene LoadVendored(const std::string& name, Options& o) {
@@ -127,19 +155,28 @@ struct Case {
 };
 
 const Case kCases[] = {
-    {"np2 merged", 2, [](Options& o) { o.dist.roles = Roles::kMerged; }},
-    {"np4 split", 4, [](Options&) {}},
+    // The cached scheme (the default): bands traced with the bricks sent at the set-up.
+    {"cached np2 merged", 2, [](Options& o) { o.dist.roles = Roles::kMerged; }},
+    {"cached np4 split", 4, [](Options&) {}},
+    {"cached np8 split round-robin", 8,
+     [](Options& o) { o.dist.aus = 2; o.dist.schedule = Schedule::kRoundRobin; }},
+    {"cached np8 merged full", 8,
+     [](Options& o) { o.dist.roles = Roles::kMerged; o.dist.topology = Topology::kFull; }},
+    // The request scheme.
+    {"np2 merged", 2, [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.roles = Roles::kMerged; }},
+    {"np4 split", 4, [](Options& o) { o.dist.scheme = Scheme::kRequests; }},
     {"np8 split interleaved k3", 8,
-     [](Options& o) { o.dist.aus = 3; o.dist.storage = StorageScheme::kInterleaved; o.dist.k = 3; }},
+     [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.aus = 3; o.dist.storage = StorageScheme::kInterleaved; o.dist.k = 3; }},
     {"np8 merged round-robin batch 1", 8,
-     [](Options& o) { o.dist.roles = Roles::kMerged; o.dist.schedule = Schedule::kRoundRobin; o.dist.batch = 1; }},
+     [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.roles = Roles::kMerged; o.dist.schedule = Schedule::kRoundRobin; o.dist.batch = 1; }},
     {"np8 split controller rank, 1 ray in flight", 8,
-     [](Options& o) { o.dist.controller = Controller::kRank; o.dist.inFlight = 1; }},
-    {"np8 split cache 64", 8, [](Options& o) { o.dist.aus = 3; o.dist.cacheCells = 64; }},
+     [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.controller = Controller::kRank; o.dist.inFlight = 1; }},
+    {"np8 split cache 64", 8, [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.aus = 3; o.dist.cacheCells = 64; }},
     {"np4 merged cache 100000 interleaved", 4,
-     [](Options& o) { o.dist.roles = Roles::kMerged; o.dist.cacheCells = 100000; o.dist.storage = StorageScheme::kInterleaved; }},
+     [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.roles = Roles::kMerged; o.dist.cacheCells = 100000; o.dist.storage = StorageScheme::kInterleaved; }},
     {"np16 split au 3 interleaved k2 controller host full", 16,
      [](Options& o) {
+         o.dist.scheme = Scheme::kRequests;
          o.dist.aus = 4; o.dist.storage = StorageScheme::kInterleaved; o.dist.k = 2;
          o.dist.controller = Controller::kHost; o.dist.topology = Topology::kFull;
      }},
@@ -225,6 +262,7 @@ TEST(HostRole, RefusesDuplicatedAndUnknownResults) {
     testutil::InProcTransport t0(net, 0), t3(net, 3);
     Router host(t0, Topology::kFull), pu(t3, Topology::kFull);
     Options o;
+    o.dist.scheme = Scheme::kRequests;  // dealt point by point (cached: by bands)
     const RankLayout layout = RankLayout::Make(4, o.dist);
     FrameBuffers buffers;
     buffers.Resize(4, 4);

@@ -117,6 +117,26 @@ TEST(Options, BadValuesNameTheOption) {
     }
 }
 
+TEST(Options, SchemeAndTheRequestSchemesOptions) {
+    EXPECT_EQ(Parse({"s.nff"}).dist.scheme, Scheme::kCached);
+    EXPECT_EQ(Parse({"s.nff", "--scheme", "requests"}).dist.scheme, Scheme::kRequests);
+    EXPECT_NE(UsageMessage({"s.nff", "--scheme", "pure"}).find("cached or requests"),
+              std::string::npos);
+    // The request scheme's own options say so under the cached one, and pass with requests.
+    for (const char* option : {"--cache-cells", "--controller", "--batch", "--in-flight",
+                               "--window", "--hot-slices", "--storage", "--k"}) {
+        const std::string value = std::string(option) == "--controller" ? "host"
+                                  : std::string(option) == "--storage" ? "interleaved"
+                                  : std::string(option) == "--window"  ? "0.25"
+                                                                       : "3";
+        const std::string message = UsageMessage({"s.nff", option, value});
+        EXPECT_NE(message.find(option), std::string::npos) << message;
+        EXPECT_NE(message.find("--scheme requests"), std::string::npos) << message;
+        EXPECT_EQ(Parse({"s.nff", "--scheme", "requests", option, value}).dist.scheme,
+                  Scheme::kRequests);
+    }
+}
+
 TEST(Options, ImpossibleCombinations) {
     EXPECT_NE(UsageMessage({}).find("no scene file"), std::string::npos);
     EXPECT_NE(UsageMessage({"a.nff", "b.nff"}).find("two scene files"), std::string::npos);

@@ -51,7 +51,7 @@ TEST(Settings, OptionsReachTheirLayer) {
                              "5x7", "--no-column-skip", "--octree-height", "6",
                              "--octree-min-voxel", "0.01", "--max-memory", "12345", "--mode",
                              "secondary", "--threads", "3", "--cutoff", "0.25", "--aov", "cost",
-                             "--res", "64x48", "--angle", "30", "--light", "1,2,3", "--batch",
+                             "--res", "64x48", "--angle", "30", "--light", "1,2,3", "--scheme", "requests", "--batch",
                              "9"});
     EXPECT_EQ(o.accel.kind, AccelKind::kOctree);
     EXPECT_EQ(o.accel.set.sizing, CellSizing::kCount);

@@ -26,9 +26,13 @@ faulty() {  # WHAT PATTERN... -- options: runs np 8, checks exit, time, output
 }
 
 # Rank 3 is a PU, rank 1 an AU in the default layout of 8 ranks.
-faulty "PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --fault kill:3:5
-faulty "AU killed" "rank 1 .*(signal 9|Killed)" "1 AU" -- --fault kill:1:2
-faulty "AU hangs" "watchdog" "1 \(AU\)" -- --fault hang:1:3 --timeout 3
+# The cached scheme: a PU's sends are its requests for bands and its results.
+faulty "cached: PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --fault kill:3:1
+faulty "cached: PU hangs" "watchdog" "results from .*3 \(PU\)" -- --fault hang:3:1 --timeout 3
+# The request scheme: the AUs answer object-list requests all through the run.
+faulty "requests: PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --scheme requests --fault kill:3:5
+faulty "requests: AU killed" "rank 1 .*(signal 9|Killed)" "1 AU" -- --scheme requests --fault kill:1:2
+faulty "requests: AU hangs" "watchdog" "1 \(AU\)" -- --scheme requests --fault hang:1:3 --timeout 3
 # A PU that forwards hangs: rank 7 waits on AU 1, whose lists come through 3 (e-cube 1, 3, 7).
-faulty "forwarding PU hangs" "watchdog" "1 \(AU\) via 3 \(PU\)" -- --fault hang:3:20 --timeout 5
+faulty "requests: forwarding PU hangs" "watchdog" "1 \(AU\) via 3 \(PU\)" -- --scheme requests --fault hang:3:20 --timeout 5
 finish

@@ -30,13 +30,32 @@ run() {  # NAME NP OPTIONS... (mpirun's own options in MPIARGS)
         --hits "$name.bin" --stats "$name.json" "$@" && same_as_single "$name"
 }
 
+# The default, cached scheme: PUs trace bands with the bricks they were sent.
 run merged2 2 --roles merged
 run split4 4
-run split8-interleaved3-rr 8 --au 3 --storage interleaved --k 3 --schedule round-robin --hot-slices 4
-run merged8-host-controller-batch1 8 --roles merged --controller host --batch 1 --in-flight 7
-run split8-controller-rank 8 --controller rank --au 2
-MPIARGS="--mca btl tcp,self" run split4-tcp 4 --window 0.1
-run split4-full-k2 4 --topology full --storage interleaved --k 2 --au 2
+run split8-rr 8 --schedule round-robin --au 2
+MPIARGS="--mca btl tcp,self" run split8-tcp 8
+run merged4-full 4 --roles merged --topology full
+# The request scheme (the dissertation's PARALLEL_SET): every ray window asked of the AUs.
+run requests-merged2 2 --scheme requests --roles merged
+run requests-split4 4 --scheme requests
+run split8-interleaved3-rr 8 --scheme requests --au 3 --storage interleaved --k 3 --schedule round-robin --hot-slices 4
+run merged8-host-controller-batch1 8 --scheme requests --roles merged --controller host --batch 1 --in-flight 7
+run split8-controller-rank 8 --scheme requests --controller rank --au 2
+MPIARGS="--mca btl tcp,self" run split4-tcp 4 --scheme requests --window 0.1
+run split4-full-k2 4 --scheme requests --topology full --storage interleaved --k 2 --au 2
+
+# The cached scheme asks for no object lists: a few messages a band, none to the AUs.
+python3 - split8-rr.json <<'PY' && pass "cached scheme: no object-list requests, few messages" || fail "cached scheme statistics"
+import json, sys
+s = json.load(open(sys.argv[1]))
+m = s["mpi"]
+assert m["scheme"] == "cached", m["scheme"]
+assert all(r["requests_sent"] == 0 and r["requests_served"] == 0 for r in m["per_rank"]), m["per_rank"]
+assert m["messages_per_ray"] < 0.05, m["messages_per_ray"]
+pus = [r for r in m["per_rank"] if r["role"] == "PU"]
+assert len(pus) == 5 and sum(r["rays"] for r in pus) == s["rays"]["total"], pus
+PY
 
 # The statistics name every rank's role, count hops and links, and say which AUs are empty.
 python3 - split8-interleaved3-rr.json <<'PY' && pass "mpi statistics filled in" || fail "mpi statistics incomplete"

@@ -42,6 +42,7 @@ Options TestOptions() {
     Options o;
     o.scene.spd = true;
     o.quiet = true;
+    o.dist.scheme = Scheme::kRequests;
     o.dist.roles = Roles::kSplit;
     o.dist.aus = 2;  // four ranks: 0 host, AUs 1 and 2, the PU 3
     o.scene.scenePath = std::string(SET_SOURCE_DIR) + "/tests/data/balls_1.nff";

@@ -180,6 +180,7 @@ std::string StatsJson(const RunReport& r) {
     w.Field("hops", m.hops);
     if (m.distributed) {
         w.Field("layout", m.layout);
+        w.Field("scheme", m.scheme);
         w.Field("topology", m.topology);
         w.Field("roles", m.roles);
         w.Field("schedule", m.schedule);
@@ -295,9 +296,10 @@ std::string SummaryText(const RunReport& r) {
         const uint64_t cacheHits = SumOverRanks<uint64_t>(r, "cache_hits");
         const uint64_t cacheMisses = SumOverRanks<uint64_t>(r, "cache_misses");
         std::snprintf(line, sizeof line,
-                      "  mpi: %s, %s roles, %s; %llu messages end to end (%.3f per ray), %.1f MB, "
-                      "%.2f hops each\n",
-                      m.topology.c_str(), m.roles.c_str(), m.storage.c_str(),
+                      "  mpi: %s scheme, %s, %s roles%s%s; %llu messages end to end (%.3f per ray), "
+                      "%.1f MB, %.2f hops each\n",
+                      m.scheme.c_str(), m.topology.c_str(), m.roles.c_str(),
+                      m.scheme == "cached" ? "" : ", ", m.scheme == "cached" ? "" : m.storage.c_str(),
                       (unsigned long long)m.messages, Ratio(double(m.messages), double(total.rays)),
                       double(m.bytes) / 1e6, Ratio(double(m.hops), double(m.messages)));
         out << line;

@@ -32,6 +32,7 @@ struct LinkReport {
 struct MpiReport {
     bool distributed = false;
     std::string layout;  // "0 host, 1 AU, ..."
+    std::string scheme;  // cached or requests (--scheme)
     std::string topology, roles, schedule, controller, storage;
     uint64_t messages = 0, bytes = 0;  // end-to-end
     uint64_t hops = 0;                 // links crossed, over all end-to-end messages
