@@ -87,48 +87,98 @@ SetDistribution ShareStructure(const Scene& scene, const Options& options,
     return parts;
 }
 
+namespace {
+
+// The ranks that build the cached scheme's bricks. With --brick-grid auto the first AU builds
+// the coarse grid and a second rank (the next AU, else the first PU) the fine one, at once;
+// each samples its own, and the cheaper is kept: the single process's choice (it builds both
+// in turn), made in about half the time.
+struct Builders {
+    int coarse = -1, fine = -1;  // fine = -1: one builder, of options' grid
+};
+
+Builders ChooseBuilders(const RankLayout& layout, BrickGrid grid) {
+    Builders b;
+    b.coarse = layout.aus.front();
+    if (grid != BrickGrid::kAuto) return b;
+    if (layout.aus.size() > 1) {
+        b.fine = layout.aus[1];
+    } else {
+        for (int pu : layout.pus) {
+            if (pu != b.coarse) {
+                b.fine = pu;
+                break;
+            }
+        }
+    }
+    return b;
+}
+
+}  // namespace
+
 CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLayout& layout,
                         int rank) {
     using Clock = std::chrono::steady_clock;
-    const int builder = layout.aus.front();
+    const SetOptions& set = options.accel.set;
+    const Builders builders = ChooseBuilders(layout, set.brickGrid);
     const bool traces = (layout.roles[size_t(rank)] & kRolePu) != 0;
     CachedSetup setup;
+    std::vector<char> cost;  // a builder's sampled cost, for the choice
+    const auto t0 = Clock::now();
+    if (rank == builders.coarse || rank == builders.fine) {
+        if (builders.fine < 0) {
+            setup.tracer = std::make_unique<SetTracer>(scene, set, SetStructure::DeferSlices{});
+        } else {
+            const BrickGrid grid = rank == builders.coarse ? BrickGrid::kCoarse : BrickGrid::kFine;
+            setup.tracer =
+                std::make_unique<SetTracer>(scene, set, SetStructure::DeferSlices{}, grid);
+            BytePacker p;
+            p.Put(setup.tracer->SampledBrickCost());
+            cost = std::move(p.bytes);
+        }
+    }
+    // Which builder's bricks every rank gets.
+    int winner = builders.coarse;
+    if (builders.fine >= 0) {
+        const std::vector<std::vector<char>> costs = GatherBytes(cost, 0);
+        std::vector<char> choice;
+        if (rank == 0) {
+            const double coarse = ByteReader(costs[size_t(builders.coarse)]).Get<double>();
+            const double fine = ByteReader(costs[size_t(builders.fine)]).Get<double>();
+            BytePacker p;
+            p.Put(int32_t(SetTracer::PrefersFineGrid(coarse, fine) ? builders.fine
+                                                                   : builders.coarse));
+            choice = std::move(p.bytes);
+        }
+        BroadcastBytes(choice, 0);
+        winner = ByteReader(choice).Get<int32_t>();
+    }
     std::vector<char> bytes;
-    if (rank == builder) {
-        const auto t0 = Clock::now();
-        setup.tracer = std::make_unique<SetTracer>(scene, options.accel.set,
-                                                   SetStructure::DeferSlices{});
+    if (rank == winner) {
         setup.buildSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
         setup.structureBytes = setup.tracer->Bytes();
-        setup.facts.extra = {{"set_brick_records", setup.tracer->BrickRecords()},
-                             {"set_brick_grid_fine",
-                              setup.tracer->ChosenBrickGrid() == BrickGrid::kFine}};
         BytePacker p;
-        p.PutVector(PackBricks(setup.tracer->Bricks(), setup.tracer->ChosenBrickGrid()));
         p.Put(uint64_t(setup.structureBytes));
         p.Put(setup.buildSeconds);
         p.Put(uint64_t(setup.tracer->BrickRecords()));
         p.Put(uint64_t(setup.tracer->ChosenBrickGrid() == BrickGrid::kFine));
+        p.PutVector(PackBricks(setup.tracer->Bricks(), setup.tracer->ChosenBrickGrid()));
         bytes = std::move(p.bytes);
     }
-    BroadcastBytes(bytes, builder);
-    if (rank != builder) {
-        ByteReader r(bytes);
-        const std::vector<char> packed = r.GetVector<char>();
-        setup.structureBytes = size_t(r.Get<uint64_t>());
-        setup.buildSeconds = r.Get<double>();
-        const uint64_t records = r.Get<uint64_t>(), fine = r.Get<uint64_t>();
-        setup.facts.extra = {{"set_brick_records", records}, {"set_brick_grid_fine", fine}};
+    BroadcastBytes(bytes, winner);
+    ByteReader r(bytes);
+    setup.structureBytes = size_t(r.Get<uint64_t>());
+    setup.buildSeconds = r.Get<double>();
+    const uint64_t records = r.Get<uint64_t>(), fine = r.Get<uint64_t>();
+    setup.facts.extra = {{"set_brick_records", records}, {"set_brick_grid_fine", fine}};
+    if (rank != winner) setup.tracer.reset();  // a losing builder's grid is not the one kept
+    if (traces && !setup.tracer) {
+        BrickGrid grid = BrickGrid::kCoarse;
+        BrickIndex bricks = UnpackBricks(r.GetVector<char>(), grid);
         bytes = {};
-        if (traces) {
-            BrickGrid grid = BrickGrid::kCoarse;
-            BrickIndex bricks = UnpackBricks(packed, grid);
-            setup.tracer = std::make_unique<SetTracer>(scene, options.accel.set,
-                                                       std::move(bricks), grid);
-        }
-    } else if (!traces) {
-        setup.tracer.reset();  // an AU that does not trace keeps nothing of it
+        setup.tracer = std::make_unique<SetTracer>(scene, set, std::move(bricks), grid);
     }
+    if (!traces) setup.tracer.reset();  // an AU that does not trace keeps nothing of it
     return setup;
 }
 

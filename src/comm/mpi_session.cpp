@@ -59,14 +59,38 @@ void CheckMpi(int rc, const char* call) {
     throw std::runtime_error(std::string(call) + " failed: " + std::string(text, size_t(len)));
 }
 
+namespace {
+
+// Waits for a non-blocking collective, sleeping between tests (50 us, growing to 1 ms): a
+// blocking MPI_Bcast polls, and on an oversubscribed machine the ranks waiting for the root
+// would take the cores from the root that is still building what they wait for. Only for the
+// small first message of a collective (the sizes): Open MPI moves a non-blocking
+// collective's data on only inside MPI calls, so a large one waited for this way would crawl
+// (59 MB took 0.5 s); the data itself then goes by a blocking call, which starts at once.
+void WaitSleeping(MPI_Request& request, const char* call) {
+    int sleepUs = 50;
+    for (;;) {
+        int done = 0;
+        CheckMpi(MPI_Test(&request, &done, MPI_STATUS_IGNORE), call);
+        if (done) return;
+        std::this_thread::sleep_for(std::chrono::microseconds(sleepUs));
+        sleepUs = std::min(1000, 2 * sleepUs);
+    }
+}
+
+}  // namespace
+
 std::vector<std::vector<char>> GatherBytes(const std::vector<char>& mine, int root) {
     int rank = 0, size = 1;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     int n = int(mine.size());
     std::vector<int> counts(size_t(size), 0), displs(size_t(size), 0);
-    CheckMpi(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, MPI_COMM_WORLD),
-             "MPI_Gather");
+    MPI_Request request;
+    CheckMpi(MPI_Igather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, MPI_COMM_WORLD,
+                         &request),
+             "MPI_Igather");
+    WaitSleeping(request, "MPI_Igather");
     std::vector<char> all;
     if (rank == root) {
         int total = 0;
@@ -89,23 +113,6 @@ std::vector<std::vector<char>> GatherBytes(const std::vector<char>& mine, int ro
     return out;
 }
 
-namespace {
-
-// Waits for a non-blocking collective, sleeping between tests (50 us, growing to 1 ms): a
-// blocking MPI_Bcast polls, and on an oversubscribed machine the ranks waiting for the root
-// would take the cores from the root that is still building what they wait for.
-void WaitSleeping(MPI_Request& request, const char* call) {
-    int sleepUs = 50;
-    for (;;) {
-        int done = 0;
-        CheckMpi(MPI_Test(&request, &done, MPI_STATUS_IGNORE), call);
-        if (done) return;
-        std::this_thread::sleep_for(std::chrono::microseconds(sleepUs));
-        sleepUs = std::min(1000, 2 * sleepUs);
-    }
-}
-
-}  // namespace
 
 void BroadcastBytes(std::vector<char>& bytes, int root) {
     unsigned long long n = bytes.size();
@@ -118,9 +125,7 @@ void BroadcastBytes(std::vector<char>& bytes, int root) {
     constexpr size_t kPiece = size_t(1) << 30;
     for (size_t at = 0; at < bytes.size(); at += kPiece) {
         const int len = int(std::min(kPiece, bytes.size() - at));
-        CheckMpi(MPI_Ibcast(bytes.data() + at, len, MPI_BYTE, root, MPI_COMM_WORLD, &request),
-                 "MPI_Ibcast");
-        WaitSleeping(request, "MPI_Ibcast");
+        CheckMpi(MPI_Bcast(bytes.data() + at, len, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
     }
 }
 

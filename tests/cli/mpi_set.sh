@@ -85,7 +85,7 @@ PY
 
 # The progress bar under mpirun counts the rays the results carry: its rate is not zero. The
 # render is long enough (about 2 s here) for the bar, which waits a second, to be drawn.
-mpirun_cmd -np 4 "$SET_MPI" "$scene" --spd --res 768x768 --progress -o bar.exr >/dev/null 2>bar.txt
+mpirun_cmd -np 4 "$SET_MPI" "$scene" --spd --res 1600x1600 --progress -o bar.exr >/dev/null 2>bar.txt
 rate=$(tr '\r' '\n' <bar.txt | grep -a 'took' | tail -1 | sed -E 's/.* ([0-9.]+) Mrays\/s.*/\1/')
 if [[ -z $rate ]]; then
     fail "no final progress line under mpirun: $(tr '\r' '\n' <bar.txt | tail -c 300)"

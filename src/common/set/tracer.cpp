@@ -28,6 +28,17 @@ SetTracer::SetTracer(const Scene& scene, const SetOptions& options, SetStructure
     RebuildWalkIndexes();
 }
 
+SetTracer::SetTracer(const Scene& scene, const SetOptions& options, SetStructure::DeferSlices,
+                     BrickGrid grid)
+    : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
+    if (options.walk != SetWalk::kBricks) set_.BuildSlices();
+    RebuildWalkIndexes(grid);
+}
+
+double SetTracer::SampledBrickCost() const {
+    return SampleBrickCost(ExtentPieces(set_, set_.Options().marking & kMarkNew));
+}
+
 SetTracer::SetTracer(const Scene& scene, const SetOptions& options, BrickIndex bricks,
                      BrickGrid chosenGrid)
     : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
@@ -60,10 +71,10 @@ void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
     RebuildWalkIndexes();
 }
 
-void SetTracer::RebuildWalkIndexes() {
+void SetTracer::RebuildWalkIndexes(BrickGrid forcedGrid) {
     const std::vector<ExtentPiece> pieces = BuildMarksAndLocator();
     if (set_.Options().walk != SetWalk::kBricks) return;
-    const BrickGrid grid = set_.Options().brickGrid;
+    const BrickGrid grid = forcedGrid != BrickGrid::kAuto ? forcedGrid : set_.Options().brickGrid;
     chosenGrid_ = grid == BrickGrid::kFine ? BrickGrid::kFine : BrickGrid::kCoarse;
     bricks_ = BuildBrickIndex(pieces, set_.Box(), set_.Scale(),
                               chosenGrid_ == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse);
@@ -75,7 +86,7 @@ void SetTracer::RebuildWalkIndexes() {
         const double coarseCost = SampleBrickCost(pieces);
         BrickIndex coarse = std::move(bricks_);
         bricks_ = BuildBrickIndex(pieces, set_.Box(), set_.Scale(), kBrickSizingFine);
-        if (SampleBrickCost(pieces) < 0.85 * coarseCost) {
+        if (PrefersFineGrid(coarseCost, SampleBrickCost(pieces))) {
             chosenGrid_ = BrickGrid::kFine;
         } else {
             bricks_ = std::move(coarse);

@@ -26,6 +26,11 @@ public:
     // (a ray from far outside the scene, BrickIndex::margin): the same walk and hits, less
     // to build. The set-up of the distributed run's cached scheme.
     SetTracer(const Scene& scene, const SetOptions& options, SetStructure::DeferSlices);
+    // The same with the bricks on `grid` (coarse or fine) whatever options.brickGrid says:
+    // one candidate of the automatic choice, which two ranks can build at once (the cost
+    // of each on the sample is SampledBrickCost, the choice PrefersFineGrid).
+    SetTracer(const Scene& scene, const SetOptions& options, SetStructure::DeferSlices,
+              BrickGrid grid);
     // Over bricks built elsewhere (by the AUs, from the same scene and options): the same
     // tracer as the one that built them, its slices deferred likewise.
     SetTracer(const Scene& scene, const SetOptions& options, BrickIndex bricks,
@@ -47,9 +52,16 @@ public:
     const BrickIndex& Bricks() const { return bricks_; }
     // Which grid the bricks use (BrickGrid::kAuto resolved).
     BrickGrid ChosenBrickGrid() const { return chosenGrid_; }
+    // The estimated cost of these bricks on a fixed sample of rays (the same on every rank).
+    double SampledBrickCost() const;
+    // --brick-grid auto: the fine grid only when the sample says it is clearly cheaper.
+    static bool PrefersFineGrid(double coarseCost, double fineCost) {
+        return fineCost < 0.85 * coarseCost;
+    }
 
 private:
-    void RebuildWalkIndexes();
+    // forcedGrid: kCoarse or kFine to build that grid only (kAuto: as the options say).
+    void RebuildWalkIndexes(BrickGrid forcedGrid = BrickGrid::kAuto);
     // The marks and the Initial_List's locator, from the structure's extents.
     std::vector<ExtentPiece> BuildMarksAndLocator();
     // Builds deferred slices on the first ray that needs them (any thread).
