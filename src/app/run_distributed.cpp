@@ -98,6 +98,7 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     }
     BarrierPolling([&] { while (router.Receive(drop)) {} });
     const double wall = Seconds(Clock::now() - tTrace);
+    cachedSetup.Release();  // the bricks' shared memory: nothing traces any more
     progress.Finish();
 
     RankTotals mine;

@@ -5,6 +5,8 @@
 
 #include "app/settings.h"
 #include "comm/mpi_session.h"
+#include "comm/node_shared.h"
+#include "common/util/check.h"
 #include "common/util/byte_pack.h"
 #include "dist/brick_transfer.h"
 #include "pu/cell_cache.h"
@@ -153,6 +155,8 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
         BroadcastBytes(choice, 0);
         winner = ByteReader(choice).Get<int32_t>();
     }
+    // The winner's index without its arrays to every rank; the arrays into memory each
+    // machine's ranks share (one copy a machine, the winner's too).
     std::vector<char> bytes;
     if (rank == winner) {
         setup.buildSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -162,7 +166,7 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
         p.Put(setup.buildSeconds);
         p.Put(uint64_t(setup.tracer->BrickRecords()));
         p.Put(uint64_t(setup.tracer->ChosenBrickGrid() == BrickGrid::kFine));
-        p.PutVector(PackBricks(setup.tracer->Bricks(), setup.tracer->ChosenBrickGrid()));
+        p.PutVector(PackBrickLayout(setup.tracer->Bricks(), setup.tracer->ChosenBrickGrid()));
         bytes = std::move(p.bytes);
     }
     BroadcastBytes(bytes, winner);
@@ -171,14 +175,24 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
     setup.buildSeconds = r.Get<double>();
     const uint64_t records = r.Get<uint64_t>(), fine = r.Get<uint64_t>();
     setup.facts.extra = {{"set_brick_records", records}, {"set_brick_grid_fine", fine}};
-    if (rank != winner) setup.tracer.reset();  // a losing builder's grid is not the one kept
-    if (traces && !setup.tracer) {
-        BrickGrid grid = BrickGrid::kCoarse;
-        BrickIndex bricks = UnpackBricks(r.GetVector<char>(), grid);
-        bytes = {};
-        setup.tracer = std::make_unique<SetTracer>(scene, set, std::move(bricks), grid);
+    BrickGrid grid = BrickGrid::kCoarse;
+    size_t nStart = 0, nBlocks = 0;
+    BrickIndex index = UnpackBrickLayout(r.GetVector<char>(), grid, nStart, nBlocks);
+    const BrickIndex* own = rank == winner ? &setup.tracer->Bricks() : nullptr;
+    setup.start = std::make_unique<NodeSharedBytes>(own ? own->StartData() : nullptr,
+                                                    nStart * sizeof(uint32_t), winner);
+    setup.blocks = std::make_unique<NodeSharedBytes>(own ? own->BlockData() : nullptr,
+                                                     nBlocks * sizeof(FaceBlock), winner);
+    setup.tracer.reset();
+    if (nStart > 0) {
+        // The offsets end where the blocks do: the shared copy is whole.
+        CHECK_EQ(size_t(reinterpret_cast<const uint32_t*>(setup.start->Data())[nStart - 1]), nBlocks);
     }
-    if (!traces) setup.tracer.reset();  // an AU that does not trace keeps nothing of it
+    if (traces) {
+        index.ShareExternal(reinterpret_cast<const uint32_t*>(setup.start->Data()), nStart,
+                            reinterpret_cast<const FaceBlock*>(setup.blocks->Data()), nBlocks);
+        setup.tracer = std::make_unique<SetTracer>(scene, set, std::move(index), grid);
+    }
     return setup;
 }
 

@@ -9,6 +9,7 @@
 #include "app/options.h"
 #include "common/set/tracer.h"
 #include "app/rank_roles.h"
+#include "comm/node_shared.h"
 #include "dist/rank_layout.h"
 #include "host/set_distribution.h"
 
@@ -18,6 +19,13 @@ namespace setmpi {
 // AU, and sent whole to every rank that traces (pu/cached_pu.h).
 struct CachedSetup {
     std::unique_ptr<SetTracer> tracer;  // on the ranks that trace; null elsewhere
+    // The bricks' offsets and blocks, one copy per machine, which the tracer reads.
+    std::unique_ptr<NodeSharedBytes> start, blocks;
+    // Collective over each machine's ranks, once the tracing is over.
+    void Release() {
+        if (start) start->Free();
+        if (blocks) blocks->Free();
+    }
     StructureFacts facts;
     size_t structureBytes = 0;  // what the builder's tracer holds
     double buildSeconds = 0;

@@ -15,8 +15,10 @@ std::vector<char> PackBricks(const BrickIndex& b, BrickGrid chosenGrid) {
     p.Put(uint32_t(chosenGrid));
     p.Put(b.coarse);
     p.PutVector(b.fine);
-    p.PutVector(b.start);
-    p.PutVector(b.blocks);
+    p.Put(uint64_t(b.NumStart()));
+    p.PutArray(b.StartData(), b.NumStart());
+    p.Put(uint64_t(b.NumBlocks()));
+    p.PutArray(b.BlockData(), b.NumBlocks());
     p.Put(uint64_t(b.nRecords));
     p.Put(b.margin);
     return p.bytes;
@@ -37,6 +39,33 @@ BrickIndex UnpackBricks(const std::vector<char>& bytes, BrickGrid& chosenGrid) {
     if (!b.start.empty() && size_t(b.start.back()) != b.blocks.size()) {
         throw std::runtime_error("packed bricks: offsets do not match the blocks");
     }
+    return b;
+}
+
+std::vector<char> PackBrickLayout(const BrickIndex& b, BrickGrid chosenGrid) {
+    BytePacker p;
+    p.Put(uint32_t(chosenGrid));
+    p.Put(b.coarse);
+    p.PutVector(b.fine);
+    p.Put(uint64_t(b.NumStart()));
+    p.Put(uint64_t(b.NumBlocks()));
+    p.Put(uint64_t(b.nRecords));
+    p.Put(b.margin);
+    return p.bytes;
+}
+
+BrickIndex UnpackBrickLayout(const std::vector<char>& bytes, BrickGrid& chosenGrid,
+                             size_t& nStart, size_t& nBlocks) {
+    ByteReader r(bytes);
+    BrickIndex b;
+    chosenGrid = BrickGrid(r.Get<uint32_t>());
+    b.coarse = r.Get<BoxGrid>();
+    b.fine = r.GetVector<BrickIndex::Fine>();
+    nStart = size_t(r.Get<uint64_t>());
+    nBlocks = size_t(r.Get<uint64_t>());
+    b.nRecords = size_t(r.Get<uint64_t>());
+    b.margin = r.Get<float>();
+    if (!r.AtEnd()) throw std::runtime_error("packed brick layout: bytes left over");
     return b;
 }
 

@@ -13,4 +13,10 @@ std::vector<char> PackBricks(const BrickIndex& bricks, BrickGrid chosenGrid);
 // Throws std::runtime_error on bytes that are not a whole packed index.
 BrickIndex UnpackBricks(const std::vector<char>& bytes, BrickGrid& chosenGrid);
 
+// The index without its two large arrays (start and blocks), which travel apart (into memory
+// the ranks of a machine share) and are attached with BrickIndex::ShareExternal.
+std::vector<char> PackBrickLayout(const BrickIndex& bricks, BrickGrid chosenGrid);
+BrickIndex UnpackBrickLayout(const std::vector<char>& bytes, BrickGrid& chosenGrid,
+                             size_t& nStart, size_t& nBlocks);
+
 }  // namespace setmpi

@@ -90,6 +90,38 @@ TEST(BrickTransfer, TravelledBricksTraceAsTheTracerThatBuiltThem) {
     }
 }
 
+TEST(BrickTransfer, LayoutWithArraysKeptElsewhereTracesTheSame) {
+    testutil::RandomSceneOptions so;
+    so.nPrims = 400;
+    so.seed = 3;
+    const Scene scene = testutil::RandomScene(so);
+    const SetOptions options;
+    const SetTracer builder(scene, options, SetStructure::DeferSlices{});
+    // The arrays as a machine's shared memory would hold them: elsewhere, read in place.
+    const std::vector<uint32_t> start(builder.Bricks().StartData(),
+                                      builder.Bricks().StartData() + builder.Bricks().NumStart());
+    const std::vector<FaceBlock> blocks(builder.Bricks().BlockData(),
+                                        builder.Bricks().BlockData() + builder.Bricks().NumBlocks());
+    BrickGrid grid;
+    size_t nStart = 0, nBlocks = 0;
+    BrickIndex index = UnpackBrickLayout(PackBrickLayout(builder.Bricks(), builder.ChosenBrickGrid()),
+                                         grid, nStart, nBlocks);
+    ASSERT_EQ(nStart, start.size());
+    ASSERT_EQ(nBlocks, blocks.size());
+    index.ShareExternal(start.data(), nStart, blocks.data(), nBlocks);
+    EXPECT_EQ(index.Bytes(), builder.Bricks().Bytes());
+    const SetTracer copy(scene, options, std::move(index), grid);
+    EXPECT_TRUE(copy.TracesPackets());
+    const Classical brute(scene);
+    TraceContext a(scene.NumPrims()), c(scene.NumPrims());
+    size_t differ = 0;
+    for (const Ray& ray : testutil::MixedRays(scene, 2000, 9)) {
+        const Hit h = copy.Intersect(ray, a), r = brute.Intersect(ray, c);
+        differ += h.primId != r.primId || h.t != r.t;
+    }
+    EXPECT_EQ(differ, 0u);
+}
+
 TEST(BrickTransfer, RefusesCutOrInconsistentBytes) {
     testutil::RandomSceneOptions so;
     so.nPrims = 50;

@@ -326,7 +326,7 @@ template <typename Visit>
 bool WalkBrickIndex(const BrickIndex& bricks, const SetRayFrame& frame, float tFrom,
                     float limit, Visit&& visit, uint64_t& steps, uint64_t& rejected,
                     std::string* log) {
-    return WalkBoxes(bricks, BrickContents{bricks.start.data(), bricks.blocks.data()}, frame,
+    return WalkBoxes(bricks, BrickContents{bricks.StartData(), bricks.BlockData()}, frame,
                      tFrom, limit, visit, steps, rejected, log);
 }
 

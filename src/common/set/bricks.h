@@ -48,20 +48,46 @@ struct BrickIndex {
     // may use the bricks only while its point tolerance plus the rounding of its box steps
     // stays below the margin (rays from far outside the scene take the slice walk).
     float margin = 0;
+    // The lists' offsets and blocks where the walks read them: the vectors above, or the same
+    // arrays in memory that the ranks of one machine share (the cached scheme's PUs hold one
+    // copy per machine, not per rank: ShareExternal; the vectors then stay empty).
+    const uint32_t* StartData() const { return external_.start ? external_.start : start.data(); }
+    const FaceBlock* BlockData() const { return external_.start ? external_.blocks : blocks.data(); }
+    size_t NumStart() const { return external_.start ? external_.nStart : start.size(); }
+    size_t NumBlocks() const { return external_.start ? external_.nBlocks : blocks.size(); }
+    bool HasBoxes() const { return NumStart() != 0; }
+    // Reads start and blocks from memory the caller keeps alive and unchanged while the index
+    // is walked.
+    void ShareExternal(const uint32_t* s, size_t nStart, const FaceBlock* b, size_t nBlocks) {
+        start.clear();
+        blocks.clear();
+        external_ = External{s, b, nStart, nBlocks};
+    }
+    // Everything the index holds, its external arrays included: what a rank keeps and walks.
     size_t Bytes() const {
-        return sizeof(*this) + fine.size() * sizeof(Fine) + start.size() * sizeof(uint32_t) +
-               blocks.size() * sizeof(FaceBlock);
+        return sizeof(*this) + fine.size() * sizeof(Fine) + NumStart() * sizeof(uint32_t) +
+               NumBlocks() * sizeof(FaceBlock);
     }
     // The records of list `slot` (kFaceKinds * fine box + kind), in order.
     std::vector<FaceRecord> List(size_t slot) const {
         std::vector<FaceRecord> list;
-        for (uint32_t b = start[slot]; b < start[slot + 1]; ++b) {
+        const uint32_t* st = StartData();
+        const FaceBlock* bl = BlockData();
+        for (uint32_t b = st[slot]; b < st[slot + 1]; ++b) {
             for (int l = 0; l < kBlockLanes; ++l) {
-                if (blocks[b].Real(l)) list.push_back(blocks[b].Record(l));
+                if (bl[b].Real(l)) list.push_back(bl[b].Record(l));
             }
         }
         return list;
     }
+
+private:
+    struct External {
+        const uint32_t* start = nullptr;
+        const FaceBlock* blocks = nullptr;
+        size_t nStart = 0, nBlocks = 0;
+    };
+    External external_;
 };
 
 // Faces per coarse box and per fine box aimed at by the sizing, and the fine grid's bound

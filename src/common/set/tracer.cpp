@@ -209,7 +209,7 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
         if (done) return;
     }
 
-    const bool bricksUsable = !bricks_.start.empty() &&
+    const bool bricksUsable = bricks_.HasBoxes() &&
                               3.0f * tolerance(tEnd) <= bricks_.margin;  // see BrickIndex
     if (bricksUsable) {
         WalkBricks<kAnyHit>(frame, ctx, best, tStart, tEnd, test);

@@ -24,7 +24,7 @@ constexpr int kMinPacketRays = kPacketRays / 4 > 2 ? kPacketRays / 4 : 2;
 
 bool SetTracer::TracesPackets() const {
     return set_.Options().packets && set_.Options().walk == SetWalk::kBricks && !marks_.Any() &&
-           !bricks_.start.empty();
+           bricks_.HasBoxes();
 }
 
 void SetTracer::IntersectMany(const Ray* rays, size_t n, TraceContext& ctx, Hit* hits) const {

@@ -69,7 +69,7 @@ struct alignas(64) RayPacket {
 template <typename Visit>
 void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, uint64_t& steps,
                 uint64_t& rejected) {
-    const BrickContents contents{bricks.start.data(), bricks.blocks.data()};
+    const BrickContents contents{bricks.StartData(), bricks.BlockData()};
     const int u = AxisU(a), v = AxisV(a);
     LaneMask live = p.live;
     const int first = __builtin_ctz(live);

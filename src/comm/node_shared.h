@@ -1,0 +1,40 @@
+// Bytes that the ranks of one machine read from a single copy: an MPI-3 shared-memory window
+// per machine (MPI_COMM_TYPE_SHARED), filled once. The cached scheme keeps SET's bricks so:
+// eight ranks on a laptop hold one copy, as eight threads would, instead of eight (less
+// memory, and the copies do not crowd each other out of the shared cache). Where the MPI
+// library cannot make a shared window, every rank gets a private copy instead.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstddef>
+#include <vector>
+
+namespace setmpi {
+
+class NodeSharedBytes {
+public:
+    // Collective over all ranks. Rank `source` passes the `size` bytes at `data` (the others
+    // pass null); on return every rank reads them at Data() until Free.
+    NodeSharedBytes(const void* data, size_t size, int source);
+    ~NodeSharedBytes();  // not collective: call Free first on the way out of a run
+    NodeSharedBytes(const NodeSharedBytes&) = delete;
+    NodeSharedBytes& operator=(const NodeSharedBytes&) = delete;
+
+    const char* Data() const { return data_; }  // on a 64-byte boundary
+    size_t Size() const { return size_; }
+    // Whether the bytes are shared with the machine's other ranks (false: a private copy).
+    bool Shared() const { return win_ != MPI_WIN_NULL; }
+    // Collective over the ranks of the machine: releases the window. Nothing may read Data()
+    // after it.
+    void Free();
+
+private:
+    const char* data_ = nullptr;
+    size_t size_ = 0;
+    MPI_Comm node_ = MPI_COMM_NULL;
+    MPI_Win win_ = MPI_WIN_NULL;
+    std::vector<char> private_;  // when no shared window could be made
+};
+
+}  // namespace setmpi
