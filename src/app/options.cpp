@@ -383,6 +383,24 @@ const std::vector<OptionSpec>& Specs() {
         {"--cache-cells", "N", "0",
          "PU cache of received object lists, N lists (0: the dissertation's pure request scheme)",
          [](Options& o, auto& n, auto& v) { o.dist.cacheCells = int(ParseInt(n, v, 0, 1 << 24)); }},
+        {"--node-memory", "SIZE|ipsc1|ipsc2|ipsc860", "no limit",
+         "mpirun with SET: what PARALLEL_SET may keep on one rank, as on the iPSC's nodes "
+         "(ipsc1 512K as in 8.3.7, ipsc2 4M, ipsc860 8M, the base node of each): an AU's "
+         "share of the structure and a PU's bricks or cached boxes. Cached scheme: PUs whose "
+         "bricks do not fit keep the boxes they use instead, least recently used out first, and "
+         "ask the AUs for the others; AUs whose shares do not fit stop the run (exit 2, naming "
+         "how many AUs it needs)",
+         [](Options& o, auto& n, auto& v) {
+             o.dist.nodeMemoryName.clear();
+             if (v == "ipsc1" || v == "ipsc2" || v == "ipsc860") {
+                 o.dist.nodeMemoryName = v;
+                 o.dist.nodeMemoryBytes = v == "ipsc1" ? 512ull << 10
+                                          : v == "ipsc2" ? 4ull << 20
+                                                         : 8ull << 20;
+             } else {
+                 o.dist.nodeMemoryBytes = ParseByteSize(n, v);
+             }
+         }},
         {"--hot-slices", "N", "0",
          "AUs count the candidates they report per slice; the statistics name the N slices that "
          "drew the most (0: no counting)",

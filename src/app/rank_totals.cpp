@@ -63,6 +63,9 @@ const StatDef<RankTotals> kRankStats[] = {
     {"au_bytes", ReadMember<&RankTotals::auBytes>, false},
     {"cache_hits", ReadMember<&RankTotals::pu, &PuCounters::cacheHits>, false},
     {"cache_misses", ReadMember<&RankTotals::pu, &PuCounters::cacheMisses>, false},
+    {"cache_evictions", ReadMember<&RankTotals::pu, &PuCounters::cacheEvictions>, false},
+    {"cache_peak_bytes", ReadMember<&RankTotals::pu, &PuCounters::cachePeakBytes>, false},
+    {"kept_bytes", ReadMember<&RankTotals::pu, &PuCounters::keptBytes>, false},
     {"box_requests", ReadMember<&RankTotals::pu, &PuCounters::boxRequests>, false},
     {"boxes_served", ReadMember<&RankTotals::au, &AuRoleCounters::store, &AuCounters::boxesServed>,
      false},
@@ -125,6 +128,9 @@ void SummariseRun(const std::vector<RankTotals>& all, const RankLayout& layout, 
     m.storage = storage.Describe();
     m.aus = storage.NumAus();
     m.cacheCells = o.dist.cacheCells;
+    m.nodeMemoryBytes = o.dist.nodeMemoryBytes;
+    m.nodeMemoryName = o.dist.nodeMemoryName;
+    m.cacheBytes = o.dist.cacheBytes;
     m.hotSlicesAsked = o.dist.hotSlices;
     m.ausUsed = storage.UnitsUsed();
     m.hopHistogram.assign(size_t(CubeDimension(layout.size) + 1), 0);

@@ -12,6 +12,7 @@
 #include "comm/mpi_transport.h"
 #include "common/util/errors.h"
 #include "app/host_output.h"
+#include "dist/node_memory.h"
 #include "app/rank_roles.h"
 #include "common/image/image_error.h"
 #include "common/util/progress.h"
@@ -41,20 +42,46 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
 
     PhaseWatchdog watchdog(mpi, options.dist.timeoutSeconds);
     watchdog.Enter("the set-up (sending the structure out)");
-    const bool cached = options.dist.scheme == Scheme::kCached;
-    // Set-up (8.3.1). Cached: the first AU builds SET's bricks and every PU gets them whole.
+    // What this run does: the command line's options, after --node-memory's choice below.
+    Options run = options;
+    bool cached = options.dist.scheme == Scheme::kCached;
+    // Set-up (8.3.1). Cached: two ranks build SET's bricks and every PU gets them whole.
     // Requests: the host builds SET and sends every rank its part.
     CachedSetup cachedSetup;
     SetDistribution parts;
     if (cached) {
         cachedSetup = ShareBricks(scene, options, layout, rank);
+        const uint64_t limit = options.dist.nodeMemoryBytes;
+        if (limit > 0 && cachedSetup.structureBytes > limit) {
+            // The bricks do not fit a PU whole: the PUs keep the boxes they use, as many as
+            // the node memory holds, and the AUs serve the others (moving data to rays on
+            // demand instead of all at once).
+            if (isHost && !options.quiet) {
+                std::fprintf(stderr,
+                             "set_mpi: --node-memory %s: SET's bricks (%s) do not fit a PU; "
+                             "the PUs keep the boxes they use and ask the AUs for the others\n",
+                             ByteSizeText(limit).c_str(),
+                             ByteSizeText(cachedSetup.structureBytes).c_str());
+            }
+            cachedSetup.Release();
+            cachedSetup = CachedSetup{};
+            cached = false;
+            run.dist.scheme = Scheme::kRequests;
+            run.dist.cacheBytes = NodeCacheBudget(options.dist);
+        }
+    }
+    if (cached) {
         const size_t none[3] = {0, 0, 0};
         parts.storage = SliceStorage(options.dist.storage, options.dist.k,
                                      int(layout.aus.size()), none);
         parts.facts = cachedSetup.facts;
         parts.structureBytes = cachedSetup.structureBytes;
     } else {
-        parts = ShareStructure(scene, options, layout, rank);
+        // The request scheme's own cache (--cache-cells) is bounded by the node memory too.
+        if (run.dist.nodeMemoryBytes > 0 && run.dist.cacheCells > 0) {
+            run.dist.cacheBytes = NodeCacheBudget(run.dist);
+        }
+        parts = ShareStructure(scene, run, layout, rank);
     }
     const double setupSeconds = Seconds(Clock::now() - t0);
     watchdog.Leave();
@@ -74,14 +101,20 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
         return parts.storage.SlicesPerAu()[size_t(layout.auIndex[size_t(rank)])];
     }();
     RankRoles roles =
-        cached ? MakeCachedRoles(router, layout, options, scene, frame, cachedSetup.tracer.get(),
+        cached ? MakeCachedRoles(router, layout, run, scene, frame, cachedSetup.tracer.get(),
                                  isHost ? &hostBuffers : nullptr, &progress)
-               : MakeRankRoles(router, layout, options, scene, frame, parts,
+               : MakeRankRoles(router, layout, run, scene, frame, parts,
                                isHost ? &hostBuffers : nullptr, &progress);
+    // --node-memory: every AU's share must fit its node (all ranks stop together if not).
+    if (!cached && run.dist.nodeMemoryBytes > 0) {
+        CheckAuShares(layout, run.dist, roles.store ? roles.store->Bytes() : 0, rank);
+    }
     Node& node = *roles.node;
     watchdog.Enter("the set-up (the AUs' box layouts)");
     // A PU with a cache walks the AUs' boxes itself: every AU's layout to every rank.
-    if (!cached && options.dist.cacheCells > 0) ShareUnitLayouts(layout, roles, isHost);
+    if (!cached && (run.dist.cacheCells > 0 || run.dist.cacheBytes > 0)) {
+        ShareUnitLayouts(layout, roles, isHost);
+    }
     watchdog.Leave();
 
     // The trace: every rank steps its roles until the host's stop arrives.
@@ -118,6 +151,7 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     if (roles.cachedPu) {
         mine.render = roles.cachedPu->Stats();
         mine.pu = roles.cachedPu->Counters();
+        mine.pu.keptBytes = cachedSetup.structureBytes;
     }
     if (roles.au) {
         mine.au = roles.au->Counters();
@@ -132,8 +166,8 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
 
     std::vector<RankTotals> all;
     for (const auto& g : gathered) all.push_back(UnpackTotals(g));
-    SummariseRun(all, layout, options, parts.storage, roles.host->RaysReported(), report);
-    ModelRun(all, layout, options, report.mpi);
+    SummariseRun(all, layout, run, parts.storage, roles.host->RaysReported(), report);
+    ModelRun(all, layout, run, report.mpi);
     report.ranks = size;
     report.structure = parts.facts;
     report.accelBytes = parts.structureBytes;

@@ -6,6 +6,8 @@
 #include "app/settings.h"
 #include "comm/mpi_session.h"
 #include "comm/node_shared.h"
+#include "common/util/errors.h"
+#include "dist/node_memory.h"
 #include "common/util/check.h"
 #include "common/util/byte_pack.h"
 #include "dist/brick_transfer.h"
@@ -194,6 +196,22 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
         setup.tracer = std::make_unique<SetTracer>(scene, set, std::move(index), grid);
     }
     return setup;
+}
+
+void CheckAuShares(const RankLayout& layout, const DistributedOptions& dist, uint64_t auBytes,
+                   int rank) {
+    BytePacker mine;
+    mine.Put(auBytes);
+    const std::vector<std::vector<char>> all = GatherBytes(mine.bytes, 0);
+    std::vector<char> verdict;
+    if (rank == 0) {
+        std::vector<uint64_t> byRank;
+        for (const auto& a : all) byRank.push_back(ByteReader(a).Get<uint64_t>());
+        const std::string why = AuShareRefusal(layout, dist, byRank);
+        verdict.assign(why.begin(), why.end());
+    }
+    BroadcastBytes(verdict, 0);
+    if (!verdict.empty()) throw UsageError(std::string(verdict.begin(), verdict.end()));
 }
 
 void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost) {

@@ -39,6 +39,12 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
 SetDistribution ShareStructure(const Scene& scene, const Options& options,
                                const RankLayout& layout, int rank);
 
+// Collective: every rank passes its AU share's bytes (0 if it is no AU). If some AU's share
+// exceeds what --node-memory leaves it, every rank throws UsageError (exit 2) with
+// AuShareRefusal's message.
+void CheckAuShares(const RankLayout& layout, const DistributedOptions& dist, uint64_t auBytes,
+                   int rank);
+
 // Collective: every AU's box layout to every PU (a PU with a cache walks them itself).
 void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost);
 

@@ -44,6 +44,13 @@ struct DistributedOptions {
     // halves the CPU spent waiting at the wall time of 2048 (docs/bench-mpi-inflight.md).
     int inFlight = 4096;
     int cacheCells = 0;    // PU cache of received object lists (0: the pure request scheme)
+    // --node-memory: what PARALLEL_SET may keep on one rank (0: no limit), and the preset's
+    // name if one was given (ipsc1, ipsc2, ipsc860).
+    uint64_t nodeMemoryBytes = 0;
+    std::string nodeMemoryName;
+    // The PU box cache's budget in bytes (0: none), set by the run from --node-memory when the
+    // bricks do not fit a PU whole.
+    uint64_t cacheBytes = 0;
     int hotSlices = 0;     // --hot-slices N: AUs count candidates per slice; report the N hottest
     float firstWindow = 0.5f;
     double timeoutSeconds = 120.0;  // watchdog: no message for this long while waiting

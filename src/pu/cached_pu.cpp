@@ -13,6 +13,9 @@ namespace {
 // take several bands' time, and the PU must not run dry meanwhile.
 constexpr uint32_t kBandsLow = 4, kBandsAsked = 8;
 
+// Results go back in messages of at most this many points (48 KB).
+constexpr size_t kResultsPerMessage = 1024;
+
 }  // namespace
 
 uint32_t CachedPu::BandPoints(const FrameSpec& frame) {
@@ -81,8 +84,13 @@ bool CachedPu::Step() {
     }
     // The band's rays ride on its first point: the host checks their sum against the PUs'.
     results[0].rays = uint32_t(band.Total().rays);
-    router_.Send(0, kMsgResults, 0, uint32_t(results.size()), results.data(),
-                 results.size() * sizeof(PointResult));
+    // In messages below the transports' eager limit (TCP's is 64 KB): a larger one waits for
+    // this rank's next MPI call to move, and the host would spin in its receive meanwhile
+    // (np 2 over TCP took twice as long with one message a band).
+    for (size_t at = 0; at < results.size(); at += kResultsPerMessage) {
+        const size_t n = std::min(kResultsPerMessage, results.size() - at);
+        router_.Send(0, kMsgResults, 0, uint32_t(n), results.data() + at, n * sizeof(PointResult));
+    }
     return true;
 }
 

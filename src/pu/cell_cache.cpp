@@ -1,5 +1,7 @@
 #include "pu/cell_cache.h"
 
+#include <algorithm>
+
 #include "common/util/byte_pack.h"
 
 namespace setmpi {
@@ -43,21 +45,31 @@ BoxPtr CellCache::Find(uint32_t unit, uint32_t box) {
     return it->second->second;
 }
 
+void CellCache::EvictOldest() {
+    bytes_ -= BoxBytes(*lru_.back().second);
+    map_.erase(lru_.back().first);
+    lru_.pop_back();
+    ++evictions_;
+}
+
 void CellCache::Insert(uint32_t unit, uint32_t box, BoxPtr contents) {
     if (capacity_ == 0) return;
     const Key key = KeyOf(unit, box);
     const auto it = map_.find(key);
     if (it != map_.end()) {
+        bytes_ -= BoxBytes(*it->second->second);
+        bytes_ += BoxBytes(*contents);
         it->second->second = std::move(contents);
         lru_.splice(lru_.begin(), lru_, it->second);
-        return;
+    } else {
+        bytes_ += BoxBytes(*contents);
+        lru_.emplace_front(key, std::move(contents));
+        map_[key] = lru_.begin();
     }
-    lru_.emplace_front(key, std::move(contents));
-    map_[key] = lru_.begin();
-    while (map_.size() > capacity_) {
-        map_.erase(lru_.back().first);
-        lru_.pop_back();
-    }
+    // A box larger than the whole budget is not kept either (the ray that asked for it has
+    // it in hand).
+    while (!lru_.empty() && (map_.size() > capacity_ || bytes_ > capacityBytes_)) EvictOldest();
+    peakBytes_ = std::max(peakBytes_, bytes_);
 }
 
 }  // namespace setmpi

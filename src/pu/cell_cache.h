@@ -5,6 +5,7 @@
 // earlier rays passed need no message. Least recently used boxes go first.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <list>
 #include <memory>
@@ -35,23 +36,36 @@ struct CachedBox {
 };
 using BoxPtr = std::shared_ptr<const CachedBox>;
 
+// What a cached box takes of a node's memory (--node-memory counts it).
+inline size_t BoxBytes(const CachedBox& box) {
+    return sizeof(CachedBox) + box.blocks.size() * sizeof(FaceBlock);
+}
+
 class CellCache {
 public:
-    explicit CellCache(size_t capacity) : capacity_(capacity) {}
+    // At most `capacity` boxes and `capacityBytes` bytes of them (BoxBytes); the least
+    // recently used go first.
+    explicit CellCache(size_t capacity, size_t capacityBytes = SIZE_MAX)
+        : capacity_(capacity), capacityBytes_(capacityBytes) {}
     // The box, refreshed as most recently used; null (a miss) when not held.
     BoxPtr Find(uint32_t unit, uint32_t box);
     void Insert(uint32_t unit, uint32_t box, BoxPtr contents);
     uint64_t Hits() const { return hits_; }
     uint64_t Misses() const { return misses_; }
+    uint64_t Evictions() const { return evictions_; }
     size_t Size() const { return map_.size(); }
+    size_t Bytes() const { return bytes_; }
+    size_t PeakBytes() const { return peakBytes_; }
 
 private:
     using Key = uint64_t;
     static Key KeyOf(uint32_t unit, uint32_t box) { return (uint64_t(unit) << 32) | box; }
-    size_t capacity_;
+    void EvictOldest();
+    size_t capacity_, capacityBytes_;
     std::list<std::pair<Key, BoxPtr>> lru_;  // front: most recent
     std::unordered_map<Key, std::list<std::pair<Key, BoxPtr>>::iterator> map_;
-    uint64_t hits_ = 0, misses_ = 0;
+    uint64_t hits_ = 0, misses_ = 0, evictions_ = 0;
+    size_t bytes_ = 0, peakBytes_ = 0;
 };
 
 // Walk contents: records the boxes a window passes through that hold faces (and reads none).

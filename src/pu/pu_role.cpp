@@ -71,7 +71,10 @@ PuRole::PuRole(Router& router, const RankLayout& layout, const RoleSettings& opt
       view_(view),
       localStore_(localStore),
       localAu_(layout.auIndex[size_t(router.Rank())]),
-      cache_(size_t(options.dist.cacheCells)) {
+      cache_(options.dist.cacheCells > 0   ? size_t(options.dist.cacheCells)
+             : options.dist.cacheBytes > 0 ? SIZE_MAX
+                                           : 0,
+             options.dist.cacheBytes > 0 ? size_t(options.dist.cacheBytes) : SIZE_MAX) {
     accel_ = std::make_unique<PuAccelerator>(*this);
     renderer_ = std::make_unique<Renderer>(scene, *accel_, options.render, frame);
     buffers_.Resize(frame.GridWidth(), frame.GridHeight());
@@ -364,6 +367,8 @@ bool PuRole::Step() {
     if (options_.dist.schedule == Schedule::kOnDemand) AskForWork();
     counters_.cacheHits = cache_.Hits();
     counters_.cacheMisses = cache_.Misses();
+    counters_.cacheEvictions = cache_.Evictions();
+    counters_.cachePeakBytes = cache_.PeakBytes();
     return did;
 }
 

@@ -35,6 +35,8 @@ struct PuCounters {
     double inputQueueSum = 0, waitQueueSum = 0;  // sampled once a step
     uint64_t samples = 0;
     uint64_t boxRequests = 0, cacheHits = 0, cacheMisses = 0;  // --cache-cells
+    uint64_t cacheEvictions = 0, cachePeakBytes = 0;           // and --node-memory
+    uint64_t keptBytes = 0;  // the structure it holds whole (the cached scheme's bricks)
 };
 
 class PuRole {
@@ -70,7 +72,9 @@ private:
     void AskUnit(Tree& tree, RemoteWalk& walk, uint32_t ticket, int unit,
                  std::vector<Candidate>& local, AuCounters& localCounters);
     // --cache-cells with the AUs' layouts in hand: the PU walks the AUs' boxes itself.
-    bool Caching() const { return options_.dist.cacheCells > 0 && !layouts_.empty(); }
+    bool Caching() const {
+        return (options_.dist.cacheCells > 0 || options_.dist.cacheBytes > 0) && !layouts_.empty();
+    }
     // Suspends the running tree until every list it asked for is in.
     void WaitForLists(Tree& tree);
     // One request of tree `t` (ticket) answered by AU number `au`.

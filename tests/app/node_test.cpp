@@ -33,7 +33,7 @@ struct Distributed {
     RenderStats stats;  // summed over the PUs
     uint64_t raysReported = 0, received = 0;
     uint64_t requests = 0, served = 0;  // <ray, window> requests sent by PUs, served by AUs
-    uint64_t cacheHits = 0, boxRequests = 0;
+    uint64_t cacheHits = 0, boxRequests = 0, evictions = 0;
     RankLayout layout;
     Scheme scheme = Scheme::kCached;
     std::vector<RouterStats> routers;
@@ -77,7 +77,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
                                : MakeRankRoles(*routers[size_t(r)], d.layout, o, scene, frame,
                                                parts[size_t(r)], host, nullptr));
     }
-    if (o.dist.cacheCells > 0) {
+    if (o.dist.cacheCells > 0 || o.dist.cacheBytes > 0) {
         std::vector<UnitLayout> layouts;
         for (int au : d.layout.aus) layouts.push_back(UnpackLayout(PackLayout(LayoutOf(*roles[size_t(au)].store))));
         for (auto& rr : roles) {
@@ -105,6 +105,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
             d.requests += rr.pu->Counters().requests;
             d.cacheHits += rr.pu->Counters().cacheHits;
             d.boxRequests += rr.pu->Counters().boxRequests;
+            d.evictions += rr.pu->Counters().cacheEvictions;
         }
         if (rr.au) d.served += rr.au->Counters().store.requests;
     }
@@ -174,6 +175,9 @@ const Case kCases[] = {
     {"np8 split cache 64", 8, [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.aus = 3; o.dist.cacheCells = 64; }},
     {"np4 merged cache 100000 interleaved", 4,
      [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.roles = Roles::kMerged; o.dist.cacheCells = 100000; o.dist.storage = StorageScheme::kInterleaved; }},
+    // --node-memory's fallback: a box cache bounded in bytes, small enough to evict.
+    {"np8 split au 3, cache of 2 KB", 8,
+     [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.aus = 3; o.dist.cacheBytes = 2 << 10; }},
     {"np16 split au 3 interleaved k2 controller host full", 16,
      [](Options& o) {
          o.dist.scheme = Scheme::kRequests;
@@ -198,10 +202,13 @@ TEST(Node, DistributedEqualsSingleProcess) {
             c.set(o);
             const Distributed d = RenderDistributed(small, o, c.np);
             ExpectSame(single, d);
-            if (o.dist.cacheCells > 0) {
+            if (o.dist.cacheCells > 0 || o.dist.cacheBytes > 0) {
                 // The cache is used: boxes were asked for, and some found again.
                 EXPECT_GT(d.boxRequests, 0u);
                 EXPECT_GT(d.cacheHits, 0u);
+            }
+            if (o.dist.cacheBytes > 0 && std::string(sceneName) != "balls_1.nff") {
+                EXPECT_GT(d.evictions, 0u);  // full, so it evicted (and the image is the same)
             }
             if (::testing::Test::HasFailure()) return;
         }

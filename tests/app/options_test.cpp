@@ -137,6 +137,19 @@ TEST(Options, SchemeAndTheRequestSchemesOptions) {
     }
 }
 
+TEST(Options, NodeMemoryPresetsAndSizes) {
+    EXPECT_EQ(Parse({"s.nff"}).dist.nodeMemoryBytes, 0u);
+    EXPECT_EQ(Parse({"s.nff", "--node-memory", "ipsc1"}).dist.nodeMemoryBytes, 512u << 10);
+    EXPECT_EQ(Parse({"s.nff", "--node-memory", "ipsc2"}).dist.nodeMemoryBytes, 4u << 20);
+    EXPECT_EQ(Parse({"s.nff", "--node-memory", "ipsc860"}).dist.nodeMemoryBytes, 8u << 20);
+    EXPECT_EQ(Parse({"s.nff", "--node-memory", "ipsc860"}).dist.nodeMemoryName, "ipsc860");
+    const Options sized = Parse({"s.nff", "--node-memory", "ipsc1", "--node-memory", "3M"});
+    EXPECT_EQ(sized.dist.nodeMemoryBytes, 3u << 20);
+    EXPECT_EQ(sized.dist.nodeMemoryName, "");
+    EXPECT_NE(UsageMessage({"s.nff", "--node-memory", "ipsc3"}).find("--node-memory"),
+              std::string::npos);
+}
+
 TEST(Options, ImpossibleCombinations) {
     EXPECT_NE(UsageMessage({}).find("no scene file"), std::string::npos);
     EXPECT_NE(UsageMessage({"a.nff", "b.nff"}).find("two scene files"), std::string::npos);

@@ -98,6 +98,13 @@ T SumOverRanks(const RunReport& r, const char* key) {
     return sum;
 }
 
+// A count's largest value over the ranks.
+uint64_t MaxOverRanks(const RunReport& r, const char* key) {
+    uint64_t most = 0;
+    for (const RankReport& rr : r.perRank) most = std::max(most, rr.stats.Count(key));
+    return most;
+}
+
 }  // namespace
 
 StatList KindStats(const TraceCounters& c) { return Collect(kKindStats, c); }
@@ -199,6 +206,15 @@ std::string StatsJson(const RunReport& r) {
         w.Field("hits", cacheHits);
         w.Field("misses", cacheMisses);
         w.Field("hit_ratio", Ratio(double(cacheHits), double(cacheHits + cacheMisses)));
+        w.Field("evictions", SumOverRanks<uint64_t>(r, "cache_evictions"));
+        w.Field("budget_bytes", m.cacheBytes);
+        w.EndObject();
+        w.Key("node_memory").BeginObject();
+        w.Field("limit_bytes", m.nodeMemoryBytes);
+        w.Field("preset", m.nodeMemoryName);
+        w.Field("pu_kept_bytes_max", MaxOverRanks(r, "kept_bytes"));
+        w.Field("pu_cache_peak_bytes_max", MaxOverRanks(r, "cache_peak_bytes"));
+        w.Field("au_bytes_max", MaxOverRanks(r, "au_bytes"));
         w.EndObject();
         if (m.hotSlicesAsked > 0) {
             // The slices whose faces the AUs reported most (--hot-slices).

@@ -40,6 +40,10 @@ struct MpiReport {
     std::vector<LinkReport> links;
     int aus = 0, ausUsed = 0;
     int cacheCells = 0;
+    // --node-memory: the limit (0: none), its preset's name, and the PU cache's budget when
+    // the bricks did not fit a PU whole (0: they did).
+    uint64_t nodeMemoryBytes = 0, cacheBytes = 0;
+    std::string nodeMemoryName;
     // --hot-slices: the slices whose faces the AUs reported most, hottest first, and the
     // candidates over all slices.
     struct HotSlice {
