@@ -58,6 +58,9 @@ std::string Node::WaitingFor() const {
         return "object lists from " +
                layout_.DescribeSenders(pu_->AusOwing(), router_.Rank(), router_.GetTopology());
     }
+    if (cachedPu_ && cachedPu_->WaitingForWork()) {
+        return "bands from " + layout_.DescribeSenders({0}, router_.Rank(), router_.GetTopology());
+    }
     if (host_ && !host_->Done()) {
         const std::vector<int> owing = host_->PusOwing();
         if (!owing.empty()) {

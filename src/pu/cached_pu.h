@@ -31,6 +31,8 @@ public:
     bool Step();
     const RenderStats& Stats() const { return stats_; }
     const PuCounters& Counters() const { return counters_; }
+    // It asked the host for bands and holds none (the watchdog names the host then).
+    bool WaitingForWork() const { return askedForWork_ && input_.empty(); }
     // Grid points in one band: the unit the host deals in this scheme.
     static uint32_t BandPoints(const FrameSpec& frame);
 

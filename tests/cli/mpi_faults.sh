@@ -29,6 +29,8 @@ faulty() {  # WHAT PATTERN... -- options: runs np 8, checks exit, time, output
 # The cached scheme: a PU's sends are its requests for bands and its results.
 faulty "cached: PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --fault kill:3:1
 faulty "cached: PU hangs" "watchdog" "results from .*3 \(PU\)" -- --fault hang:3:1 --timeout 3
+# The host stops answering: the PUs waiting for bands name it.
+faulty "cached: host hangs" "watchdog" "bands from 0 \(host\)" -- --fault hang:0:2 --timeout 3
 # The request scheme: the AUs answer object-list requests all through the run.
 faulty "requests: PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --scheme requests --fault kill:3:5
 faulty "requests: AU killed" "rank 1 .*(signal 9|Killed)" "1 AU" -- --scheme requests --fault kill:1:2
