@@ -43,7 +43,10 @@ def run(cmd, stats_path, timeout, env=None):
     wall = time.time() - t0
     if proc.returncode != 0:
         lines = [l for l in proc.stderr.strip().splitlines() if l.strip()]
-        return None, (lines[-1] if lines else f"exit {proc.returncode}")
+        # set_mpi's own message, not the banner mpirun prints after it.
+        ours = [l for l in lines if l.startswith("set_mpi: error") or " fatal: " in l]
+        why = ours[0] if ours else (lines[-1] if lines else "")
+        return None, f"exit {proc.returncode}: {why}" if why else f"exit {proc.returncode}"
     with open(stats_path) as f:
         stats = json.load(f)
     stats["wall_s"] = wall

@@ -1,5 +1,6 @@
 #include "dist/node_memory.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -43,8 +44,11 @@ std::string AuShareRefusal(const RankLayout& layout, const DistributedOptions& d
         }
     }
     if (worst < 0 || largest <= budget) return "";
-    // Shares split about evenly (consecutive storage): the total over the budget, rounded up.
-    const uint64_t needed = budget > 0 ? (total + budget - 1) / budget : 0;
+    // The shares shrink about as 1 / AUs, unevenly as they are: the largest scaled to fit, and
+    // never fewer than the total over the budget.
+    const uint64_t m = layout.aus.size();
+    const uint64_t needed =
+        budget > 0 ? std::max((total + budget - 1) / budget, (largest * m + budget - 1) / budget) : 0;
     const std::string limit = dist.nodeMemoryName.empty()
                                   ? ByteSizeText(dist.nodeMemoryBytes)
                                   : dist.nodeMemoryName + " (" + ByteSizeText(dist.nodeMemoryBytes) + ")";

@@ -21,7 +21,7 @@ TEST(NodeMemory, RefusesAnAuShareThatDoesNotFitAndSaysHowManyAus) {
     EXPECT_NE(why.find("ipsc2 (4.0 MB)"), std::string::npos) << why;
     EXPECT_NE(why.find("rank " + std::to_string(layout.aus[1])), std::string::npos) << why;
     EXPECT_NE(why.find("5.0 MB"), std::string::npos) << why;
-    EXPECT_NE(why.find("at least 2 AUs"), std::string::npos) << why;
+    EXPECT_NE(why.find("at least 3 AUs"), std::string::npos) << why;  // 5 MB x 2 AUs / 4 MB
     d.nodeMemoryBytes = 5 << 20;
     EXPECT_EQ(AuShareRefusal(layout, d, bytes), "");
     // Merged roles: the AU part of a rank gets half the node.
