@@ -28,7 +28,9 @@ faulty() {  # WHAT PATTERN... -- options: runs np 8, checks exit, time, output
 # Rank 3 is a PU, rank 1 an AU in the default layout of 8 ranks.
 # The cached scheme: a PU's sends are its requests for bands and its results.
 faulty "cached: PU killed" "rank 3 .*(signal 9|Killed)" "3 PU" -- --fault kill:3:1
-faulty "cached: PU hangs" "watchdog" "results from .*3 \(PU\)" -- --fault hang:3:1 --timeout 3
+# Whoever waits longest names rank 3: the host waiting for its results, or a PU whose requests for
+# bands rank 3 forwards (7 reaches the host through 3).
+faulty "cached: PU hangs" "watchdog" "(results from |via ).*3 \(PU\)" -- --fault hang:3:1 --timeout 3
 # The host stops answering: the PUs waiting for bands name it.
 faulty "cached: host hangs" "watchdog" "bands from 0 \(host\)" -- --fault hang:0:2 --timeout 3
 # The request scheme: the AUs answer object-list requests all through the run.

@@ -146,7 +146,7 @@ TEST(RunReport, DistributedRanksFromTheirStatLists) {
                              "cache_hits", "cache_misses", "rank", "links"});
     EXPECT_NE(json.find("\"cpu_s\": 2.0,"), std::string::npos) << json;  // summed over ranks
     EXPECT_NE(json.find("\"hits\": 3,"), std::string::npos);
-    EXPECT_NE(json.find("\"hit_ratio\": 0.6\n"), std::string::npos);
+    EXPECT_NE(json.find("\"hit_ratio\": 0.6,"), std::string::npos);
     EXPECT_NE(json.find("\"queues\": {\n"), std::string::npos);
     const std::string text = SummaryText(r);
     EXPECT_NE(text.find("CPU 2.00 s, 50.0% of it waiting\n"), std::string::npos) << text;
