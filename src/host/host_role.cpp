@@ -10,6 +10,9 @@ HostRole::HostRole(Router& router, const RankLayout& layout, const RoleSettings&
                    FrameBuffers& buffers, ProgressBar* progress)
     : router_(router), layout_(layout), options_(options), buffers_(buffers), progress_(progress) {
     total_ = uint32_t(size_t(buffers.gridWidth) * size_t(buffers.gridHeight));
+    if (options.dist.scheme == Scheme::kCached) {
+        band_ = uint32_t(Renderer::kTileSide) * uint32_t(buffers.gridWidth);
+    }
     seen_.assign(total_, 0);
     owner_.assign(total_, 0);
     outstanding_.assign(size_t(layout.size), 0);
@@ -18,10 +21,7 @@ HostRole::HostRole(Router& router, const RankLayout& layout, const RoleSettings&
 
 void HostRole::Give(int pu, uint32_t n) {
     // The cached scheme's PUs trace whole bands of rows (pu/cached_pu.h): deal in bands.
-    if (options_.dist.scheme == Scheme::kCached) {
-        const uint32_t band = uint32_t(Renderer::kTileSide) * uint32_t(buffers_.gridWidth);
-        n = std::max(band, n / band * band);
-    }
+    if (band_ > 0) n = std::max(band_, n / band_ * band_);
     n = std::min(n, total_ - next_);
     WorkRange r{next_, n};
     for (uint32_t k = next_; k < next_ + n; ++k) owner_[k] = uint32_t(pu);
@@ -75,9 +75,9 @@ bool HostRole::Step() {
         // Dealt in turn, each PU holding at most two windows of trees in flight.
         uint32_t chunk = uint32_t(std::max(1, options_.dist.inFlight / 2));
         uint32_t cap = uint32_t(2 * std::max(1, options_.dist.inFlight));
-        if (options_.dist.scheme == Scheme::kCached) {
+        if (band_ > 0) {
             // A band each, and the next one dealt while the PU traces it.
-            chunk = uint32_t(Renderer::kTileSide) * uint32_t(buffers_.gridWidth);
+            chunk = band_;
             cap = 2 * chunk;
         }
         const size_t n = layout_.pus.size();

@@ -39,6 +39,7 @@ private:
     FrameBuffers& buffers_;
     ProgressBar* progress_;
     uint32_t total_ = 0, next_ = 0;
+    uint32_t band_ = 0;  // the cached scheme's unit of work in grid points (0: single points)
     uint64_t received_ = 0, raysReported_ = 0;
     std::vector<uint8_t> seen_;
     std::vector<uint32_t> outstanding_;  // per rank

@@ -50,3 +50,19 @@ mpirun_cmd() {
     fi
     mpirun --oversubscribe --mca pml ob1 "$@"
 }
+
+# same_as_single NAME: NAME.exr, NAME.bin and NAME.json against the single-process run's one.exr,
+# one.bin and one.json: bit-identical pixels, the same hit map, the same "rays" statistics.
+EXR_EQUAL=$(dirname "$SET_MPI")/exr_equal
+same_as_single() {  # NAME: compares NAME.exr, NAME.bin, NAME.json with the single run
+    local name=$1
+    cmp -s one.bin "$name.bin" && pass "$name: hit map equals single" || fail "$name: hit map differs"
+    "$EXR_EQUAL" one.exr "$name.exr" >cmp.txt && pass "$name: pixels bit-identical" \
+        || fail "$name: pixels differ: $(cat cmp.txt)"
+    python3 - one.json "$name.json" <<'PY' && pass "$name: rays statistics identical" || fail "$name: rays statistics differ"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+sys.exit(0 if a["rays"] == b["rays"] else 1)
+PY
+}
+

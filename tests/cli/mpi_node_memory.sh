@@ -4,7 +4,6 @@
 # evicts the least recently used, asks the AUs for the rest, and the image stays bit-identical.
 source "$(dirname "$0")/lib.bash"
 command -v mpirun >/dev/null || { echo "SKIP: mpirun not found"; exit 77; }
-EXR_EQUAL=$(dirname "$SET_MPI")/exr_equal
 scene=$SRC/tests/data/mount_2.nff
 common=(--spd --res 48x48 -q)
 expect_exit 0 "single" -- "$SET_MPI" "$scene" "${common[@]}" -o one.exr --hits one.bin --stats one.json
@@ -35,14 +34,11 @@ if ((limit < kept)); then
     expect_exit 0 "node of $limit bytes" -- mpirun_cmd -np 8 "$SET_MPI" "$scene" --spd --res 48x48 \
         -o m.exr --hits m.bin --stats m.json --au 3 --node-memory "$limit" --no-progress
     expect_stderr "do not fit a PU" "says the bricks do not fit"
-    cmp -s one.bin m.bin && pass "limited: hit map equals single" || fail "limited: hit map differs"
-    "$EXR_EQUAL" one.exr m.exr >/dev/null && pass "limited: pixels bit-identical" || fail "limited: pixels differ"
-    python3 - one.json m.json "$limit" <<'PY' && pass "limited: misses, evictions and the budget reported" || fail "limited: statistics"
+    same_as_single m
+    python3 - m.json "$limit" <<'PY' && pass "limited: misses, evictions and the budget reported" || fail "limited: statistics"
 import json, sys
-one, m = (json.load(open(p)) for p in sys.argv[1:3])
-limit = int(sys.argv[3])
-assert one["rays"] == m["rays"], "rays differ"
-mpi = m["mpi"]
+mpi = json.load(open(sys.argv[1]))["mpi"]
+limit = int(sys.argv[2])
 assert mpi["scheme"] == "requests" and mpi["cache"]["budget_bytes"] == limit, mpi["cache"]
 assert mpi["cache"]["misses"] > 0 and mpi["cache"]["evictions"] > 0, mpi["cache"]
 nm = mpi["node_memory"]

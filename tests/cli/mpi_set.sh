@@ -6,22 +6,9 @@
 # and TCP. Then the end-of-run checks and the statistics' mpi section.
 source "$(dirname "$0")/lib.bash"
 command -v mpirun >/dev/null || { echo "SKIP: mpirun not found"; exit 77; }
-EXR_EQUAL=$(dirname "$SET_MPI")/exr_equal
 scene=$SRC/tests/data/mount_2.nff
 common=(--spd --res 48x48 -q)
 expect_exit 0 "single" -- "$SET_MPI" "$scene" "${common[@]}" -o one.exr --hits one.bin --stats one.json
-
-same_as_single() {  # NAME: compares NAME.exr, NAME.bin, NAME.json with the single run
-    local name=$1
-    cmp -s one.bin "$name.bin" && pass "$name: hit map equals single" || fail "$name: hit map differs"
-    "$EXR_EQUAL" one.exr "$name.exr" >cmp.txt && pass "$name: pixels bit-identical" \
-        || fail "$name: pixels differ: $(cat cmp.txt)"
-    python3 - one.json "$name.json" <<'PY' && pass "$name: rays statistics identical" || fail "$name: rays statistics differ"
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-sys.exit(0 if a["rays"] == b["rays"] else 1)
-PY
-}
 
 run() {  # NAME NP OPTIONS... (mpirun's own options in MPIARGS)
     local name=$1 np=$2

@@ -156,19 +156,17 @@ SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
 SetStructure::SetStructure(const Scene& scene, const SetOptions& options,
                            const std::vector<uint32_t>& initialIds)
     : SetStructure(scene, options, DeferSlices{}) {
-    const auto t0 = std::chrono::steady_clock::now();
-    insertedIds_.clear();
-    extents_.assign(scene.NumPrims(), Aabb{});
-    slicesBuilt_ = true;
-    Insert(initialIds);
-    stats_.buildSeconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    BuildSlicesOver(initialIds);
 }
 
 void SetStructure::BuildSlices() {
     if (slicesBuilt_) return;
+    BuildSlicesOver(std::vector<uint32_t>(std::move(insertedIds_)));
+}
+
+void SetStructure::BuildSlicesOver(const std::vector<uint32_t>& ids) {
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<uint32_t> ids = std::move(insertedIds_);
+    // Insert builds the slices of what is not inserted yet: start from nothing.
     insertedIds_.clear();
     extents_.assign(scene_.NumPrims(), Aabb{});
     slicesBuilt_ = true;

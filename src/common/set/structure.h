@@ -199,6 +199,8 @@ public:
     static constexpr float kFaceRel = 2e-6f;
 
 private:
+    // The slices of `ids` from an empty structure (the box and scale kept).
+    void BuildSlicesOver(const std::vector<uint32_t>& ids);
     void AddPrimitiveEntries(uint32_t id, std::vector<std::pair<float, SliceEntry>> perAxis[3]);
     void BuildSliceCells(Slice& slice) const;
     void RebuildIndex();
