@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "common/image/exr_io.h"
+#include "common/util/cpu_affinity.h"
 #include "common/image/hits_io.h"
 #include "common/image/image.h"
 #include "common/util/json_writer.h"
@@ -91,9 +92,10 @@ void AddFirstAu(ImageF& img, int channel, const FrameBuffers& b,
 }
 
 // The threads that compress the EXR: the run's --threads; in a distributed run the cores of
-// the host's node, whose ranks have all finished tracing by then.
+// the host's node, whose ranks have all finished tracing by then (the host may have been
+// bound to one of them).
 int ExrThreads(const Options& options, const RunReport& report) {
-    if (report.ranks > 1) return int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+    if (report.ranks > 1) return std::clamp(WidenToAllCores(), 1, 8);
     return std::max(1, options.render.threads);
 }
 

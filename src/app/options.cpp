@@ -1,6 +1,5 @@
 #include "app/options.h"
 
-#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/util/cpu_affinity.h"
 #include "common/util/errors.h"
 #include "set_git_commit.h"
 #include "common/set/marks.h"
@@ -515,13 +515,6 @@ uint64_t ParseByteSize(const std::string& option, const std::string& value) {
     const double v = ParseDouble(option, digits);
     if (!(v > 0) || v * double(mult) > 1e18) Bad(option, value, "a positive size such as 4G");
     return uint64_t(v * double(mult));
-}
-
-int AvailableCores() {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
-    return int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 void ResolveThreads(Options& options, bool underMpirun) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/factory/accel_settings.h"
+#include "common/util/cpu_affinity.h"  // AvailableCores, --threads' default
 #include "common/render/render_settings.h"
 #include "common/scene/scene_settings.h"
 #include "dist/dist_settings.h"
@@ -52,8 +53,6 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options);
 // The default of --threads: a single process takes the cores available to it, as pbrt-v4
 // does; a rank started by mpirun takes 1, since the ranks already share the cores.
 void ResolveThreads(Options& options, bool underMpirun);
-// The cores this process may run on (its affinity mask), at least 1.
-int AvailableCores();
 
 // The preview encoding asked for, else display for NFF scenes and sRGB for OBJ meshes.
 PreviewEncoding PreviewEncodingOf(const Options& options);

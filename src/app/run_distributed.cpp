@@ -162,7 +162,10 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     }
     const std::vector<std::vector<char>> gathered = GatherBytes(PackTotals(mine), 0);
     watchdog.Leave();
-    if (!isHost) return 0;
+    if (!isHost) {
+        BarrierSleeping();  // while the host writes the outputs
+        return 0;
+    }
 
     std::vector<RankTotals> all;
     for (const auto& g : gathered) all.push_back(UnpackTotals(g));
@@ -180,6 +183,7 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     report.totalSeconds = sinceStart + Seconds(Clock::now() - t0);
     WriteRunOutputs(options, frame, hostBuffers, report);
     if (!options.quiet) std::fputs(SummaryText(report).c_str(), stderr);
+    BarrierSleeping();
     return 0;
 }
 

@@ -166,4 +166,10 @@ void BarrierPolling(const std::function<void()>& poll) {
     }
 }
 
+void BarrierSleeping() {
+    MPI_Request request;
+    CheckMpi(MPI_Ibarrier(MPI_COMM_WORLD, &request), "MPI_Ibarrier");
+    WaitSleeping(request, "MPI_Ibarrier");
+}
+
 }  // namespace setmpi

@@ -51,5 +51,8 @@ std::vector<char> ScatterBytes(const std::vector<std::vector<char>>& parts, int 
 // A barrier that keeps calling poll() while it waits (the end of a run, when ranks still
 // forward each other's last messages), sleeping a little between polls.
 void BarrierPolling(const std::function<void()>& poll);
+// A barrier whose waiting ranks sleep (the end of a run: the host writes the image while the
+// others wait, and a polling wait would take a core from its compression threads).
+void BarrierSleeping();
 
 }  // namespace setmpi

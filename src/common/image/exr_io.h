@@ -15,7 +15,7 @@ enum class ExrPixelType { Float, Half };
 // Name/value pairs stored as Imf::StringAttribute in the header.
 using ExrAttributes = std::vector<std::pair<std::string, std::string>>;
 
-// Writes every channel of `image` with one pixel type (ZIP compression, lossless, data window
+// Writes every channel of `image` with one pixel type (PIZ compression, lossless, data window
 // at the origin) through an AtomicFile. Channel names are free ("R", "Z", "cost.tests") but
 // must be non-empty and distinct. Throws RuntimeFailure "path: ..." with the library's message;
 // nothing is left at `path` then.
