@@ -21,11 +21,16 @@ SHARED_MEMORY = [("pml", "ob1"), ("btl", "self,vader")]
 
 
 def mpirun(np, mca=None):
-    """The mpirun prefix for np ranks on this machine (oversubscribed; root allowed)."""
+    """The mpirun prefix for np ranks on this machine (oversubscribed; root allowed); mca None
+    is SHARED_MEMORY, [] is Open MPI's own choice."""
+    if mca is None:
+        mca = SHARED_MEMORY
     env = os.environ.copy()
     if os.geteuid() == 0:
         env["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
         env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
+    # mpirun's hwloc skips the PCI devices, as set_mpi's ranks do (scripts/run/mpirun-local).
+    env.setdefault("HWLOC_COMPONENTS", "-pci,-linuxio")
     cmd = ["mpirun", "--oversubscribe", "-np", str(np)]
     if mca:
         for key, value in mca:
