@@ -37,6 +37,11 @@ void Node::Dispatch(std::vector<char> m) {
     }
 }
 
+void Node::Poll() {
+    std::vector<char> m;
+    while (router_.Receive(m)) Dispatch(std::move(m));
+}
+
 bool Node::Step() {
     bool did = false;
     std::vector<char> m;

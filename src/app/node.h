@@ -24,6 +24,9 @@ public:
         : router_(router), layout_(layout), host_(host), pu_(pu), au_(au), cachedPu_(cachedPu) {}
     // Returns whether anything arrived or was done.
     bool Step();
+    // Takes in and hands on the messages that have arrived, and no more (a PU's renderer
+    // calls it while it traces a band).
+    void Poll();
     bool Stopped() const { return stopped_; }
     // What this rank is waiting for, naming the ranks and roles it waits on ("" if nothing).
     std::string WaitingFor() const;

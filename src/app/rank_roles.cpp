@@ -57,6 +57,7 @@ RankRoles MakeCachedRoles(Router& router, const RankLayout& layout, const Option
     }
     r.node = std::make_unique<Node>(router, layout, r.host.get(), nullptr, nullptr,
                                     r.cachedPu.get());
+    if (r.cachedPu) r.cachedPu->SetPoll([node = r.node.get()] { node->Poll(); });
     return r;
 }
 

@@ -7,11 +7,13 @@
 namespace setmpi {
 namespace {
 
-// A PU asks for work once it holds fewer than kBandsLow bands, for up to kBandsAsked: on the
-// hypercube its request and the answer are forwarded by ranks that are tracing a band
-// themselves (some 30-60 ms at 2049-3073 points a row), so a round trip of three hops can
-// take several bands' time, and the PU must not run dry meanwhile.
-constexpr uint32_t kBandsLow = 4, kBandsAsked = 8;
+// A PU asks for work once it holds fewer than kBandsLow bands besides the one it traces, for
+// up to kBandsAsked: on the hypercube its request and the answer are forwarded by ranks that
+// trace bands themselves, and answer their messages every few tiles (SetPoll), within a
+// time slice of the cores they share; a band at 2049-3073 points a row is some 30-60 ms of
+// one core. Fewer bands held means a shorter tail: when the host runs out, the PUs still
+// trace what they hold while others have nothing left.
+constexpr uint32_t kBandsLow = 2, kBandsAsked = 4;
 
 // Results go back in messages of at most this many points (48 KB).
 constexpr size_t kResultsPerMessage = 1024;

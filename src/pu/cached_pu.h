@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -29,6 +30,8 @@ public:
     // Traces one band of the start rays it holds and sends its results; asks for more ahead.
     // Returns whether it did anything.
     bool Step();
+    // What the renderer calls every few tiles of a band: the rank's message handling.
+    void SetPoll(std::function<void()> poll) { renderer_.SetPoll(std::move(poll)); }
     const RenderStats& Stats() const { return stats_; }
     const PuCounters& Counters() const { return counters_; }
     // It asked the host for bands and holds none (the watchdog names the host then).

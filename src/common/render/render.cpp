@@ -10,6 +10,14 @@
 #include "common/geometry/shading_normal.h"
 
 namespace setmpi {
+namespace {
+
+// How often a band's tracer calls the poll (SetPoll): every 32 tiles of 4 x 4 points, or
+// every 128 points traced alone, about a millisecond of work, against the 1-20 us a poll
+// costs (MPI_Iprobe grows with the ranks).
+constexpr int kPollTiles = 32, kPollPoints = 128;
+
+}  // namespace
 
 RenderStats& RenderStats::operator+=(const RenderStats& o) {
     eye += o.eye;
@@ -232,8 +240,11 @@ void Renderer::TracePoint(int i, int row, FrameBuffers& buffers, TraceContext& c
 }
 
 void Renderer::TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx,
-                        RenderStats& stats) const {
-    for (int i = 0; i < frame_.GridWidth(); ++i) TracePoint(i, row, buffers, ctx, stats);
+                        RenderStats& stats, bool poll) const {
+    for (int i = 0; i < frame_.GridWidth(); ++i) {
+        TracePoint(i, row, buffers, ctx, stats);
+        if (poll && i % kPollPoints == kPollPoints - 1) poll_();
+    }
 }
 
 bool Renderer::SamplesPixels() const {
@@ -247,9 +258,10 @@ bool Renderer::TilesEyeRays() const {
 }
 
 void Renderer::TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
-                         RenderStats& stats) const {
+                         RenderStats& stats, bool poll) const {
     const int gw = frame_.GridWidth();
     for (int i0 = 0; i0 < gw; i0 += kTileSide) {
+        if (poll && (i0 / kTileSide) % kPollTiles == kPollTiles - 1) poll_();
         Ray rays[kTileSide * kTileSide];
         size_t ks[kTileSide * kTileSide];
         size_t n = 0;
@@ -362,6 +374,7 @@ bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
     const int nThreads = std::max(1, options_.threads);
     std::vector<RenderStats> perThread(static_cast<size_t>(nThreads));
     auto worker = [&](int tid) {
+        const bool poll = tid == 0 && poll_;  // worker 0 runs on the calling thread
         TraceContext ctx(scene_.NumPrims());
         RenderStats& st = perThread[size_t(tid)];
         for (;;) {
@@ -371,9 +384,9 @@ bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
             const auto [r, m] = bands[b];
             const uint64_t raysBefore = st.eye.rays + st.shadow.rays + st.secondary.rays;
             if (side > 1) {
-                TraceBand(rows[r], m, buffers, ctx, st);
+                TraceBand(rows[r], m, buffers, ctx, st, poll);
             } else {
-                TraceRow(rows[r], buffers, ctx, st);
+                TraceRow(rows[r], buffers, ctx, st, poll);
             }
             if (progress) {
                 progress->Advance(size_t(m), st.eye.rays + st.shadow.rays + st.secondary.rays -
@@ -381,13 +394,10 @@ bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
             }
         }
     };
-    if (nThreads == 1) {
-        worker(0);
-    } else {
-        std::vector<std::thread> pool;
-        for (int t = 0; t < nThreads; ++t) pool.emplace_back(worker, t);
-        for (auto& th : pool) th.join();
-    }
+    std::vector<std::thread> pool;
+    for (int t = 1; t < nThreads; ++t) pool.emplace_back(worker, t);
+    worker(0);
+    for (auto& th : pool) th.join();
     for (const RenderStats& s : perThread) stats += s;
     return !Interrupted();
 }

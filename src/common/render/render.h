@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "common/accel/accel.h"
@@ -69,6 +70,10 @@ public:
     // (leaving rows untouched) when interrupted; returns false then.
     bool RenderRows(const std::vector<int>& rows, FrameBuffers& buffers, RenderStats& stats,
                     ProgressBar* progress) const;
+    // Called every few tiles (or points) by the thread that called RenderRows, never by the
+    // others it starts: a distributed PU answers its messages while it traces a band, so
+    // the hypercube's forwarding through it need not wait for the band's end.
+    void SetPoll(std::function<void()> poll) { poll_ = std::move(poll); }
 
     // Traces grid point (i, row): its eye ray (or samples) and the tree of rays below it,
     // into `buffers` and `stats`. A processor unit calls this once per start ray.
@@ -101,7 +106,9 @@ private:
         LightRays rays;
         bool blocked[kLightBatch];
     };
-    void TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats) const;
+    // poll: this thread may call poll_ (the caller of RenderRows).
+    void TraceRow(int row, FrameBuffers& buffers, TraceContext& ctx, RenderStats& stats,
+                  bool poll) const;
     // Whether RenderRows traces by tiles (TraceBand): the accelerator walks packets, and
     // each grid point has one eye ray and no cost of its own (--aov cost).
     bool TilesEyeRays() const;
@@ -110,7 +117,7 @@ private:
     // Eye rays by kTileSide x kTileSide tiles (the accelerator's packets): nRows grid rows
     // from row0, each point then shaded (or its secondary rays traced) as TracePoint does.
     void TraceBand(int row0, int nRows, FrameBuffers& buffers, TraceContext& ctx,
-                   RenderStats& stats) const;
+                   RenderStats& stats, bool poll) const;
     // Mode shade for a tile's n points (grid points ks): where the scene has at most
     // kLightBatch lights, the eye hits' shadow rays first (TraceTileShadows), then each
     // point shaded with them.
@@ -182,6 +189,7 @@ private:
     FrameSpec frame_;
     Camera camera_;
     std::vector<Vec3> lightIntensity_;
+    std::function<void()> poll_;  // SetPoll
 };
 
 // The image of `frame` from its grid: corners averaged 2x2 for SPD, else the grid itself.

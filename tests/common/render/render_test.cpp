@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <mutex>
+#include <thread>
+#include <vector>
 
 #include "common/geometry/scene.h"
 
@@ -85,6 +88,58 @@ TEST(GridRay, CentersOfASingleRowFallBackToEdges) {
     const Ray a = Renderer(scene, accel, o, edges).GridRay(1, 0);
     const Ray b = Renderer(scene, accel, o, centers).GridRay(1, 0);
     EXPECT_EQ(a.dir, b.dir);
+}
+
+// NoHits, walked by tiles (the packet path of RenderRows).
+class NoHitsByTiles final : public Accelerator {
+public:
+    std::string Name() const override { return "none-tiles"; }
+    Hit Intersect(const Ray&, TraceContext&) const override { return Hit{}; }
+    bool Occluded(const Ray&, TraceContext&) const override { return false; }
+    bool TracesPackets() const override { return true; }
+    size_t Bytes() const override { return 0; }
+};
+
+// The poll a distributed PU answers its messages in: called while the rows are traced, and
+// only on the thread that called RenderRows (MPI is initialised for that thread alone).
+void ExpectPolledOnCallerOnly(const Accelerator& accel, int threads) {
+    const Scene scene = CameraScene();
+    RenderSettings o;
+    o.threads = threads;
+    FrameSpec frame;
+    frame.width = 1024;
+    frame.height = 16;
+    Renderer r(scene, accel, o, frame);
+    std::mutex mutex;
+    std::vector<std::thread::id> callers;
+    r.SetPoll([&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        callers.push_back(std::this_thread::get_id());
+    });
+    FrameBuffers buffers;
+    buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    std::vector<int> rows;
+    for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
+    RenderStats stats;
+    ASSERT_TRUE(r.RenderRows(rows, buffers, stats, nullptr));
+    ASSERT_FALSE(callers.empty());
+    for (const auto& id : callers) EXPECT_EQ(id, std::this_thread::get_id());
+    if (threads == 1) {
+        // Several polls a band of 4 rows of 1024 points: forwarding never waits for a band.
+        EXPECT_GE(callers.size(), size_t(2 * frame.GridHeight()));
+    }
+}
+
+TEST(RendererPoll, CalledWhileTracingRowsOnTheCallingThreadOnly) {
+    NoHits rowsAlone;
+    ExpectPolledOnCallerOnly(rowsAlone, 1);
+    ExpectPolledOnCallerOnly(rowsAlone, 2);
+}
+
+TEST(RendererPoll, CalledWhileTracingTilesOnTheCallingThreadOnly) {
+    NoHitsByTiles tiles;
+    ExpectPolledOnCallerOnly(tiles, 1);
+    ExpectPolledOnCallerOnly(tiles, 2);
 }
 
 }  // namespace
