@@ -174,6 +174,11 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     report.ranks = size;
     report.structure = parts.facts;
     report.accelBytes = parts.structureBytes;
+    if (!cached) {
+        // The request scheme's structure is spread: what every rank holds (positions,
+        // extents) and each AU's share of the faces.
+        for (const RankTotals& t : all) report.accelBytes += t.auBytes;
+    }
     report.preprocessSeconds = prepared.buildSeconds + setupSeconds;
     report.traceSeconds = wall;
     if (reference) {

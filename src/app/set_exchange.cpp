@@ -11,6 +11,7 @@
 #include "common/util/check.h"
 #include "common/util/byte_pack.h"
 #include "dist/brick_transfer.h"
+#include "dist/face_query.h"
 #include "pu/cell_cache.h"
 
 namespace setmpi {
@@ -58,36 +59,41 @@ void UnpackCommon(const std::vector<char>& bytes, const DistributedOptions& dist
 
 SetDistribution ShareStructure(const Scene& scene, const Options& options,
                                const RankLayout& layout, int rank) {
-    const bool isHost = rank == 0;
-    const int size = layout.size, nAus = int(layout.aus.size());
+    const int nAus = int(layout.aus.size());
+    // The first AU builds what every rank needs (the slice positions, extents and their
+    // pieces; 8.3.1 has the host build all of SET and send it out), and each AU then cuts its
+    // own share of the faces from the pieces, all AUs at once.
+    const int builder = layout.aus.front();
     SetDistribution parts;
     std::vector<char> common;
-    std::vector<std::vector<char>> faceParts;
-    if (isHost) {
-        parts = DistributeSet(scene, options.accel.set, options.dist, nAus);
+    if (rank == builder) {
+        parts = DistributeSet(scene, options.accel.set, options.dist, nAus, SplitUnits::kNone);
         common = PackCommon(parts);
-        faceParts.resize(size_t(size));
-        for (int unit = 0; unit < nAus; ++unit) {
-            BytePacker p;
-            p.PutVector(parts.facesPerAu[size_t(unit)]);
-            faceParts[size_t(layout.aus[size_t(unit)])] = std::move(p.bytes);
-        }
     }
-    BroadcastBytes(common, 0);
-    std::vector<char> myFaces = ScatterBytes(faceParts, 0);
-    faceParts.clear();
-    if (!isHost) UnpackCommon(common, options.dist, nAus, parts);
+    BroadcastBytes(common, builder);
+    if (rank != builder) UnpackCommon(common, options.dist, nAus, parts);
     common.clear();
-    if (layout.auIndex[size_t(rank)] >= 0) {
-        ByteReader r(myFaces);
-        parts.facesPerAu[size_t(layout.auIndex[size_t(rank)])] = r.GetVector<BrickFace>();
+    const int unit = layout.auIndex[size_t(rank)];
+    BytePacker mine;
+    if (unit >= 0) {
+        std::vector<BrickFace>& faces = parts.facesPerAu[size_t(unit)];
+        faces = FacesOfUnit(parts.pieces, parts.positions, parts.storage, unit);
+        mine.Put(FaceBox(faces, parts.scale));
     }
-    if (isHost) {
-        // The host keeps only what its own roles need.
-        for (int unit = 0; unit < nAus; ++unit) {
-            if (layout.aus[size_t(unit)] != rank) parts.facesPerAu[size_t(unit)] = {};
+    // Every PU walks toward the units' boxes: each AU's, gathered on the host, to all.
+    const std::vector<std::vector<char>> boxes = GatherBytes(mine.bytes, 0);
+    BytePacker all;
+    if (rank == 0) {
+        std::vector<Aabb> unitBoxes;
+        for (int u = 0; u < nAus; ++u) {
+            ByteReader r(boxes[size_t(layout.aus[size_t(u)])]);
+            unitBoxes.push_back(r.Get<Aabb>());
         }
+        all.PutVector(unitBoxes);
     }
+    BroadcastBytes(all.bytes, 0);
+    ByteReader r(all.bytes);
+    parts.unitBoxes = r.GetVector<Aabb>();
     return parts;
 }
 

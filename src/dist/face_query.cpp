@@ -2,6 +2,18 @@
 
 namespace setmpi {
 
+std::vector<BrickFace> FacesOfUnit(const std::vector<ExtentPiece>& pieces,
+                                   const std::vector<float> positions[3],
+                                   const SliceStorage& storage, int unit) {
+    std::vector<BrickFace> out;
+    for (const BrickFace& f : ExtentFaces(pieces)) {
+        const int axis = f.Axis();
+        const uint32_t k = SliceOfFace(positions[axis], f.record.pos);
+        if (storage.AuOf(storage.Global(axis, k)) == unit) out.push_back(f);
+    }
+    return out;
+}
+
 std::vector<std::vector<BrickFace>> SplitFaces(const std::vector<ExtentPiece>& pieces,
                                                const SetStructure& set,
                                                const SliceStorage& storage) {

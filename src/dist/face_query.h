@@ -29,6 +29,11 @@ inline uint32_t SliceOfFace(const std::vector<float>& positions, float pos) {
     return uint32_t(std::min(k, positions.size() - 1));
 }
 
+// The faces of `pieces` on the slices unit `unit` holds, in SplitFaces's order: what one
+// AU cuts for itself from the pieces every rank gets.
+std::vector<BrickFace> FacesOfUnit(const std::vector<ExtentPiece>& pieces,
+                                   const std::vector<float> positions[3],
+                                   const SliceStorage& storage, int unit);
 // The faces of `pieces` dealt to the units that hold their slices.
 std::vector<std::vector<BrickFace>> SplitFaces(const std::vector<ExtentPiece>& pieces,
                                                const SetStructure& set,

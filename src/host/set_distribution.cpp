@@ -9,11 +9,14 @@
 namespace setmpi {
 
 SetDistribution DistributeSet(const Scene& scene, const SetOptions& set,
-                              const DistributedOptions& dist, int nAus) {
+                              const DistributedOptions& dist, int nAus, SplitUnits split) {
     const auto t0 = std::chrono::steady_clock::now();
     SetOptions so = set;
     so.walk = SetWalk::kBricks;  // the units hold faces for the brick walk
-    const SetStructure structure(scene, so);
+    // The units hold extent faces and the PUs walk slice positions: no slice's contents are
+    // needed anywhere, so none are built.
+    SetStructure structure(scene, so, SetStructure::DeferSlices{});
+    structure.PlaceSlicePositions();
     SetDistribution d;
     d.box = structure.Box();
     d.scale = structure.Scale();
@@ -22,13 +25,15 @@ SetDistribution DistributeSet(const Scene& scene, const SetOptions& set,
     d.extents = structure.Extents();
     const size_t counts[3] = {structure.NumSlices(0), structure.NumSlices(1), structure.NumSlices(2)};
     d.storage = SliceStorage(dist.storage, dist.k, nAus, counts);
-    d.facesPerAu = SplitFaces(d.pieces, structure, d.storage);
-    for (const auto& faces : d.facesPerAu) d.unitBoxes.push_back(FaceBox(faces, d.scale));
+    if (split == SplitUnits::kAll) {
+        d.facesPerAu = SplitFaces(d.pieces, structure, d.storage);
+        for (const auto& faces : d.facesPerAu) d.unitBoxes.push_back(FaceBox(faces, d.scale));
+    } else {
+        d.facesPerAu.assign(size_t(nAus), {});
+    }
     const SetStats& st = structure.Stats();
     for (int a = 0; a < 3; ++a) d.facts.slices[a] = st.slices[a];
     d.facts.duplicatesRemoved = st.duplicatesRemoved;
-    d.facts.cells = st.cells;
-    d.facts.emptyCells = st.emptyCells;
     d.structureBytes = structure.Bytes();
     d.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return d;

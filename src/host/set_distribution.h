@@ -1,8 +1,8 @@
-// The host's preprocessing for a distributed run (dissertation 8.3.1): SET is built once, on
-// the host, and cut into what every PU needs (the slice positions, the extents: PuSetView)
-// and what each AU holds (the extent faces on its share of the slices, by the storage scheme).
-// Under MPI the host sends these parts out (src/app); in one process a test uses them as they
-// are. Each rank makes its roles from them (app/rank_roles.h).
+// The preprocessing of the request scheme (dissertation 8.3.1): what every PU needs (the slice
+// positions, the extents: PuSetView) and what each AU holds (the extent faces on its share of
+// the slices, by the storage scheme). Under MPI the first AU builds the common part and every
+// AU cuts its own faces from it (src/app/set_exchange.cpp); in one process a test uses the
+// parts as they are. Each rank makes its roles from them (app/rank_roles.h).
 #pragma once
 
 #include <memory>
@@ -31,9 +31,15 @@ struct SetDistribution {
     double buildSeconds = 0;
 };
 
-// Builds SET for `scene` (with the brick walk, whatever `set` names) and cuts it for `nAus`
-// units by the storage scheme of `dist`.
+// Whether DistributeSet also deals the faces to the units (one process, tests), or leaves
+// that to each unit (FacesOfUnit: the distributed set-up, where every AU cuts its own share).
+enum class SplitUnits { kAll, kNone };
+
+// Builds what PARALLEL_SET's ranks need of SET for `scene`: the slice positions, extents and
+// their pieces (the brick walk's faces, whatever `set` names; no slice contents), and with
+// kAll the faces cut for `nAus` units by the storage scheme of `dist`.
 SetDistribution DistributeSet(const Scene& scene, const SetOptions& set,
-                              const DistributedOptions& dist, int nAus);
+                              const DistributedOptions& dist, int nAus,
+                              SplitUnits split = SplitUnits::kAll);
 
 }  // namespace setmpi

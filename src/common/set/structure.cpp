@@ -164,9 +164,35 @@ void SetStructure::BuildSlices() {
     BuildSlicesOver(std::vector<uint32_t>(std::move(insertedIds_)));
 }
 
+void SetStructure::PlaceSlicePositions() {
+    CHECK(!slicesBuilt_);
+    std::vector<std::pair<float, SliceEntry>> perAxis[3];
+    for (uint32_t id : insertedIds_) AddPrimitiveEntries(id, perAxis);
+    stats_.duplicatesRemoved = 0;
+    for (int a = 0; a < 3; ++a) {
+        auto& adds = perAxis[a];
+        // Insert's order: a position shared by several faces keeps the first one's float
+        // (0.0 and -0.0 are equal, and either could come first otherwise).
+        std::sort(adds.begin(), adds.end(), [](const auto& x, const auto& y) {
+            return x.first < y.first || (x.first == y.first && x.second.primId < y.second.primId);
+        });
+        std::vector<float> positions;
+        positions.reserve(adds.size());
+        for (const auto& e : adds) {
+            if (positions.empty() || positions.back() != e.first) positions.push_back(e.first);
+        }
+        stats_.duplicatesRemoved += adds.size() - positions.size();
+        stats_.slices[a] = positions.size();
+        positions_[a] = std::move(positions);
+    }
+}
+
 void SetStructure::BuildSlicesOver(const std::vector<uint32_t>& ids) {
     const auto t0 = std::chrono::steady_clock::now();
-    // Insert builds the slices of what is not inserted yet: start from nothing.
+    // Insert builds the slices of what is not inserted yet: start from nothing (positions
+    // PlaceSlicePositions may have placed included).
+    for (int a = 0; a < 3; ++a) positions_[a].clear();
+    stats_.duplicatesRemoved = 0;
     insertedIds_.clear();
     extents_.assign(scene_.NumPrims(), Aabb{});
     slicesBuilt_ = true;

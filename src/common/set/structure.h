@@ -162,6 +162,10 @@ public:
     SetStructure(const Scene& scene, const SetOptions& options, DeferSlices);
     bool SlicesBuilt() const { return slicesBuilt_; }
     void BuildSlices();
+    // Before BuildSlices: the slice positions it would make (sorted, duplicates removed, the
+    // same floats), and the slice and duplicate counts, without the slices' contents. The
+    // request scheme's units cut the extent faces by slice with these alone.
+    void PlaceSlicePositions();
 
     const Scene& GetScene() const { return scene_; }
     const SetOptions& Options() const { return options_; }

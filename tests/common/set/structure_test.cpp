@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/set/marks.h"
 #include "support/random_scenes.h"
 
 namespace setmpi {
@@ -459,6 +460,50 @@ TEST(SetStructureInvariants, RandomScenes) {
                     ExpectConsistent(scene, SetStructure(scene, configs[c], some),
                                      what + " every third id");
                     if (HasFatalFailure()) return;
+                }
+            }
+        }
+    }
+}
+
+// PlaceSlicePositions (the request scheme's set-up) places the slices a full build makes,
+// float for float, with the same counts, and BuildSlices afterwards is the full build.
+TEST(SetStructurePositionsOnly, EqualTheFullBuildsPositions) {
+    uint64_t seed = 900;
+    for (const KindWeights& kinds : {KindWeights{}, KindWeights::Only(PrimKind::kSphere)}) {
+        for (Layout layout : {Layout::kSpread, Layout::kClustered}) {
+            for (size_t n : {1, 40, 300}) {
+                RandomSceneOptions so;
+                so.nPrims = n;
+                so.seed = ++seed;
+                so.kinds = kinds;
+                so.layout = layout;
+                so.degenerateFraction = 0.1;
+                so.duplicateFraction = 0.2;  // shared coordinates: duplicates to remove
+                so.axisAlignedFraction = 0.3;
+                const Scene scene = testutil::RandomScene(so);
+                for (uint8_t marking : {uint8_t(0), uint8_t(kMarkSphere)}) {
+                    SetOptions o;
+                    o.marking = marking;  // sphere: the central slices too
+                    const SetStructure full(scene, o);
+                    SetStructure placed(scene, o, SetStructure::DeferSlices{});
+                    placed.PlaceSlicePositions();
+                    const std::string what = "seed " + std::to_string(seed) + " marking " +
+                                             std::to_string(marking);
+                    for (int a = 0; a < 3; ++a) {
+                        ASSERT_EQ(placed.Positions(a), full.Positions(a)) << what << " axis " << a;
+                        EXPECT_EQ(placed.Stats().slices[a], full.Stats().slices[a]) << what;
+                    }
+                    EXPECT_EQ(placed.Stats().duplicatesRemoved, full.Stats().duplicatesRemoved)
+                        << what;
+                    placed.BuildSlices();
+                    for (int a = 0; a < 3; ++a) {
+                        ASSERT_EQ(placed.Positions(a), full.Positions(a)) << what << " rebuilt";
+                    }
+                    EXPECT_EQ(placed.Stats().duplicatesRemoved, full.Stats().duplicatesRemoved)
+                        << what << " rebuilt";
+                    // (ExpectConsistent knows the cubical slices only.)
+                    if (marking == 0) ExpectConsistent(scene, placed, what + " rebuilt");
                 }
             }
         }
