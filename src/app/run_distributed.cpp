@@ -113,7 +113,7 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     watchdog.Enter("the set-up (the AUs' box layouts)");
     // A PU with a cache walks the AUs' boxes itself: every AU's layout to every rank.
     if (!cached && (run.dist.cacheCells > 0 || run.dist.cacheBytes > 0)) {
-        ShareUnitLayouts(layout, roles, isHost);
+        ShareUnitLayouts(layout, roles);
     }
     watchdog.Leave();
 

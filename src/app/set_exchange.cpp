@@ -28,8 +28,6 @@ std::vector<char> PackCommon(const SetDistribution& d) {
     p.PutVector(d.unitBoxes);
     p.Put(d.facts.slices);
     p.Put(d.facts.duplicatesRemoved);
-    p.Put(d.facts.cells);
-    p.Put(d.facts.emptyCells);
     p.Put(uint64_t(d.structureBytes));
     p.Put(d.buildSeconds);
     return p.bytes;
@@ -46,13 +44,26 @@ void UnpackCommon(const std::vector<char>& bytes, const DistributedOptions& dist
     d.unitBoxes = r.GetVector<Aabb>();
     r.GetArray(d.facts.slices, 3);
     d.facts.duplicatesRemoved = r.Get<uint64_t>();
-    d.facts.cells = r.Get<uint64_t>();
-    d.facts.emptyCells = r.Get<uint64_t>();
     d.structureBytes = size_t(r.Get<uint64_t>());
     d.buildSeconds = r.Get<double>();
     const size_t counts[3] = {d.positions[0].size(), d.positions[1].size(), d.positions[2].size()};
     d.storage = SliceStorage(dist.storage, dist.k, nAus, counts);
     d.facesPerAu.assign(size_t(nAus), {});
+}
+
+// Each AU's bytes (`mine`; other ranks give none) on every rank, in AU order: gathered on
+// the host, then broadcast.
+std::vector<std::vector<char>> FromEveryAu(const RankLayout& layout, const std::vector<char>& mine) {
+    const std::vector<std::vector<char>> all = GatherBytes(mine, 0);
+    BytePacker p;
+    if (!all.empty()) {  // the host
+        for (int au : layout.aus) p.PutVector(all[size_t(au)]);
+    }
+    BroadcastBytes(p.bytes, 0);
+    ByteReader r(p.bytes);
+    std::vector<std::vector<char>> out;
+    for (size_t unit = 0; unit < layout.aus.size(); ++unit) out.push_back(r.GetVector<char>());
+    return out;
 }
 
 }  // namespace
@@ -67,7 +78,7 @@ SetDistribution ShareStructure(const Scene& scene, const Options& options,
     SetDistribution parts;
     std::vector<char> common;
     if (rank == builder) {
-        parts = DistributeSet(scene, options.accel.set, options.dist, nAus, SplitUnits::kNone);
+        parts = DistributeSet(scene, options.accel.set, options.dist, nAus);
         common = PackCommon(parts);
     }
     BroadcastBytes(common, builder);
@@ -75,25 +86,11 @@ SetDistribution ShareStructure(const Scene& scene, const Options& options,
     common.clear();
     const int unit = layout.auIndex[size_t(rank)];
     BytePacker mine;
-    if (unit >= 0) {
-        std::vector<BrickFace>& faces = parts.facesPerAu[size_t(unit)];
-        faces = FacesOfUnit(parts.pieces, parts.positions, parts.storage, unit);
-        mine.Put(FaceBox(faces, parts.scale));
+    if (unit >= 0) mine.Put(CutUnitShare(parts, unit));
+    // Every PU walks toward the units' boxes.
+    for (const std::vector<char>& box : FromEveryAu(layout, mine.bytes)) {
+        parts.unitBoxes.push_back(ByteReader(box).Get<Aabb>());
     }
-    // Every PU walks toward the units' boxes: each AU's, gathered on the host, to all.
-    const std::vector<std::vector<char>> boxes = GatherBytes(mine.bytes, 0);
-    BytePacker all;
-    if (rank == 0) {
-        std::vector<Aabb> unitBoxes;
-        for (int u = 0; u < nAus; ++u) {
-            ByteReader r(boxes[size_t(layout.aus[size_t(u)])]);
-            unitBoxes.push_back(r.Get<Aabb>());
-        }
-        all.PutVector(unitBoxes);
-    }
-    BroadcastBytes(all.bytes, 0);
-    ByteReader r(all.bytes);
-    parts.unitBoxes = r.GetVector<Aabb>();
     return parts;
 }
 
@@ -220,19 +217,13 @@ void CheckAuShares(const RankLayout& layout, const DistributedOptions& dist, uin
     if (!verdict.empty()) throw UsageError(std::string(verdict.begin(), verdict.end()));
 }
 
-void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost) {
-    const int nAus = int(layout.aus.size());
+void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles) {
     std::vector<char> mine;
     if (roles.store) mine = PackLayout(LayoutOf(*roles.store));
-    const std::vector<std::vector<char>> all = GatherBytes(mine, 0);
-    BytePacker p;
-    if (isHost) {
-        for (int unit = 0; unit < nAus; ++unit) p.PutVector(all[size_t(layout.aus[size_t(unit)])]);
-    }
-    BroadcastBytes(p.bytes, 0);
-    ByteReader r(p.bytes);
     std::vector<UnitLayout> layouts;
-    for (int unit = 0; unit < nAus; ++unit) layouts.push_back(UnpackLayout(r.GetVector<char>()));
+    for (const std::vector<char>& bytes : FromEveryAu(layout, mine)) {
+        layouts.push_back(UnpackLayout(bytes));
+    }
     if (roles.pu) roles.pu->SetUnitLayouts(std::move(layouts));
 }
 

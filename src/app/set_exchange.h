@@ -46,6 +46,6 @@ void CheckAuShares(const RankLayout& layout, const DistributedOptions& dist, uin
                    int rank);
 
 // Collective: every AU's box layout to every PU (a PU with a cache walks them itself).
-void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles, bool isHost);
+void ShareUnitLayouts(const RankLayout& layout, RankRoles& roles);
 
 }  // namespace setmpi

@@ -25,9 +25,9 @@ MpiSession::MpiSession(int& argc, char**& argv) {
     if (!LaunchedByMpi()) return;
     initialised_ = true;
     // hwloc, inside MPI_Init, reads every PCI device's configuration space to place I/O
-    // devices: in a virtual machine that is a quarter of a rank's start-up CPU (a third of
-    // 32 ranks' start on 2 cores: 0.8 -> 0.6 s). Open MPI binds and picks transports from the
-    // CPU and memory topology without it. A user's own HWLOC_COMPONENTS wins.
+    // devices, a large part of a rank's start-up in a virtual machine (perf: the kernel's
+    // pci_user_read_config_dword). Open MPI binds and picks transports from the CPU and memory
+    // topology without it. A user's own HWLOC_COMPONENTS wins.
     setenv("HWLOC_COMPONENTS", "-pci,-linuxio", 0);
     int provided = 0;
     CheckMpi(MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");

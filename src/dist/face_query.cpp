@@ -14,18 +14,6 @@ std::vector<BrickFace> FacesOfUnit(const std::vector<ExtentPiece>& pieces,
     return out;
 }
 
-std::vector<std::vector<BrickFace>> SplitFaces(const std::vector<ExtentPiece>& pieces,
-                                               const SetStructure& set,
-                                               const SliceStorage& storage) {
-    std::vector<std::vector<BrickFace>> out(size_t(storage.NumAus()));
-    for (const BrickFace& f : ExtentFaces(pieces)) {
-        const int axis = f.Axis();
-        const uint32_t k = SliceOfFace(set.Positions(axis), f.record.pos);
-        out[size_t(storage.AuOf(storage.Global(axis, k)))].push_back(f);
-    }
-    return out;
-}
-
 SliceCounter::SliceCounter(const std::vector<BrickFace>& faces, const std::vector<float> positions[3],
                            const SliceStorage& storage) {
     std::unordered_map<uint32_t, uint32_t> slotOfSlice;

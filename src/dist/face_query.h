@@ -29,15 +29,11 @@ inline uint32_t SliceOfFace(const std::vector<float>& positions, float pos) {
     return uint32_t(std::min(k, positions.size() - 1));
 }
 
-// The faces of `pieces` on the slices unit `unit` holds, in SplitFaces's order: what one
-// AU cuts for itself from the pieces every rank gets.
+// The faces of `pieces` on the slices unit `unit` holds (by the storage scheme), in the
+// pieces' order: what one AU cuts for itself from the pieces every rank gets.
 std::vector<BrickFace> FacesOfUnit(const std::vector<ExtentPiece>& pieces,
                                    const std::vector<float> positions[3],
                                    const SliceStorage& storage, int unit);
-// The faces of `pieces` dealt to the units that hold their slices.
-std::vector<std::vector<BrickFace>> SplitFaces(const std::vector<ExtentPiece>& pieces,
-                                               const SetStructure& set,
-                                               const SliceStorage& storage);
 
 // --hot-slices: the candidates a unit reported per slice of its own (the faces its walks found
 // the rays crossing), to show which slices the load gathers on.
@@ -50,7 +46,7 @@ struct SliceCount {
 class SliceCounter {
 public:
     SliceCounter() = default;
-    // Over a unit's faces: each face counts for the slice SplitFaces dealt it by.
+    // Over a unit's faces: each face counts for the slice FacesOfUnit dealt it by.
     SliceCounter(const std::vector<BrickFace>& faces, const std::vector<float> positions[3],
                  const SliceStorage& storage);
     bool On() const { return !slot_.empty(); }

@@ -31,15 +31,15 @@ struct SetDistribution {
     double buildSeconds = 0;
 };
 
-// Whether DistributeSet also deals the faces to the units (one process, tests), or leaves
-// that to each unit (FacesOfUnit: the distributed set-up, where every AU cuts its own share).
-enum class SplitUnits { kAll, kNone };
-
-// Builds what PARALLEL_SET's ranks need of SET for `scene`: the slice positions, extents and
-// their pieces (the brick walk's faces, whatever `set` names; no slice contents), and with
-// kAll the faces cut for `nAus` units by the storage scheme of `dist`.
+// Builds what every rank of PARALLEL_SET needs of SET for `scene`: the slice positions,
+// extents and their pieces (the brick walk's faces, whatever `set` names; no slice contents)
+// and the storage scheme of `dist` over `nAus` units. The units' faces and boxes are empty:
+// each unit cuts its own (CutUnitShare).
 SetDistribution DistributeSet(const Scene& scene, const SetOptions& set,
-                              const DistributedOptions& dist, int nAus,
-                              SplitUnits split = SplitUnits::kAll);
+                              const DistributedOptions& dist, int nAus);
+
+// Unit `unit`'s share: its faces into d.facesPerAu[unit]; returns the box they reach (the
+// PUs' d.unitBoxes[unit], which every unit's box must reach every rank for).
+Aabb CutUnitShare(SetDistribution& d, int unit);
 
 }  // namespace setmpi

@@ -54,9 +54,20 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     // The cached scheme's set-up as ShareBricks does it: built once, each PU's copy from bytes.
     std::vector<std::unique_ptr<SetTracer>> tracers(static_cast<size_t>(np));
     std::vector<char> packed;
+    // The request scheme's, as ShareStructure does it: the common part once, each AU's faces
+    // cut by itself, every AU's box to every rank.
+    SetDistribution common;
+    std::vector<std::vector<BrickFace>> unitFaces;
     if (cached) {
         const SetTracer built(scene, o.accel.set, SetStructure::DeferSlices{});
         packed = PackBricks(built.Bricks(), built.ChosenBrickGrid());
+    } else {
+        common = DistributeSet(scene, o.accel.set, o.dist, int(d.layout.aus.size()));
+        for (size_t unit = 0; unit < d.layout.aus.size(); ++unit) {
+            common.unitBoxes.push_back(CutUnitShare(common, int(unit)));
+            unitFaces.push_back(std::move(common.facesPerAu[unit]));
+            common.facesPerAu[unit].clear();
+        }
     }
     for (int r = 0; r < np; ++r) {
         transports.push_back(std::make_unique<testutil::InProcTransport>(net, r));
@@ -67,7 +78,9 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
             tracers[size_t(r)] = std::make_unique<SetTracer>(scene, o.accel.set, std::move(bricks), grid);
             parts.emplace_back();
         } else {
-            parts.push_back(DistributeSet(scene, o.accel.set, o.dist, int(d.layout.aus.size())));
+            parts.push_back(common);
+            const int unit = d.layout.auIndex[size_t(r)];
+            if (unit >= 0) parts.back().facesPerAu[size_t(unit)] = unitFaces[size_t(unit)];
         }
     }
     for (int r = 0; r < np; ++r) {

@@ -62,12 +62,13 @@ void ExpectDistributedMatches(const Scene& scene, const std::vector<Ray>& rays, 
         const SliceStorage storage(layout.scheme, layout.k, layout.nAus, sizes);
         std::vector<AuStore> stores;
         size_t nFaces = 0;
-        for (auto& faces : SplitFaces(pieces, set, storage)) {
+        const std::vector<float> positions[3] = {set.Positions(0), set.Positions(1), set.Positions(2)};
+        for (int unit = 0; unit < storage.NumAus(); ++unit) {
+            std::vector<BrickFace> faces = FacesOfUnit(pieces, positions, storage, unit);
             nFaces += faces.size();
             stores.emplace_back(std::move(faces), set.Box(), set.Scale());
         }
         EXPECT_EQ(nFaces, 6 * pieces.size());  // every face on exactly one unit
-        const std::vector<float> positions[3] = {set.Positions(0), set.Positions(1), set.Positions(2)};
         PuSetView view(scene, set.Box(), set.Scale(), positions, pieces, set.Extents(),
                        marking, storage);
         std::vector<const FaceSource*> sources;
@@ -144,12 +145,11 @@ TEST(SliceCounter, CountsEveryCandidateOnItsSlice) {
     const std::vector<float> positions[3] = {set.Positions(0), set.Positions(1), set.Positions(2)};
     const SliceStorage storage(StorageScheme::kInterleaved, 2, 3, sizes);
     const std::vector<Ray> rays = testutil::MixedRays(scene, 1500, so.seed);
-    int unit = 0;
-    for (std::vector<BrickFace>& faces : SplitFaces(pieces, set, storage)) {
+    for (int unit = 0; unit < storage.NumAus(); ++unit) {
         SCOPED_TRACE("unit " + std::to_string(unit));
-        const std::vector<BrickFace> mine = faces;
+        const std::vector<BrickFace> mine = FacesOfUnit(pieces, positions, storage, unit);
         for (bool bricks : {true, false}) {
-            AuStore store(faces, set.Box(), set.Scale());
+            AuStore store(mine, set.Box(), set.Scale());
             store.CountSlices(SliceCounter(mine, positions, storage));
             std::map<uint32_t, uint64_t> expected;  // face-by-face only
             AuCounters counters;
@@ -162,7 +162,7 @@ TEST(SliceCounter, CountsEveryCandidateOnItsSlice) {
                 out.clear();
                 store.Collect(frame, ta, tb, bricks, out, counters);
                 if (bricks) continue;
-                // The faces this window crosses, each on the slice SplitFaces put it on.
+                // The faces this window crosses, each on the slice FacesOfUnit put it on.
                 const float tFrom = ta - frame.Tolerance(ta);
                 for (const BrickFace& f : mine) {
                     const int a = f.Axis(), u = AxisU(a), v = AxisV(a);
@@ -192,7 +192,6 @@ TEST(SliceCounter, CountsEveryCandidateOnItsSlice) {
                 EXPECT_EQ(got, expected);
             }
         }
-        ++unit;
     }
 }
 

@@ -66,8 +66,9 @@ void WriteExr(const std::string& path, const ImageF& image,
     AtomicFile file(path);
     try {
         Imf::Header header(image.width, image.height);
-        // PIZ, lossless: on a rendered 2048 x 2048 float image it is both faster than ZIP
-        // (0.63 against 0.74 s on two threads) and smaller (31 against 37 MB).
+        // PIZ, lossless: on rendered float images both faster than ZIP and smaller (the
+        // wavelet suits noisy floats; ZIP's deflate spends its time on bytes that do not
+        // compress).
         header.compression() = Imf::PIZ_COMPRESSION;
         for (const auto& [name, value] : attributes)
             header.insert(name, Imf::StringAttribute(value));

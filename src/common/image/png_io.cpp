@@ -40,8 +40,8 @@ void WritePng(const std::string& path, int width, int height, int channels,
     image.width = static_cast<png_uint_32>(width);
     image.height = static_cast<png_uint_32>(height);
     image.format = channels == 3 ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY;
-    // zlib's fastest level: a 2048 x 2048 preview in 0.2 s instead of 1.1 s, the file some
-    // 20% larger (the PNG is for people to look at; the EXR holds the image).
+    // zlib's fastest level: several times faster than the default on large previews, the
+    // file somewhat larger (the PNG is for people to look at; the EXR holds the image).
     image.flags = PNG_IMAGE_FLAG_FAST;
     const int ok = png_image_write_to_stdio(&image, f, 0, pixels.data(),
                                             static_cast<png_int_32>(width * channels), nullptr);

@@ -13,8 +13,7 @@ namespace setmpi {
 namespace {
 
 // How often a band's tracer calls the poll (SetPoll): every 32 tiles of 4 x 4 points, or
-// every 128 points traced alone, about a millisecond of work, against the 1-20 us a poll
-// costs (MPI_Iprobe grows with the ranks).
+// every 128 points traced alone, far more work than a poll (an MPI_Iprobe) costs.
 constexpr int kPollTiles = 32, kPollPoints = 128;
 
 }  // namespace

@@ -148,6 +148,14 @@ std::vector<uint32_t> AllNonDegenerate(const Scene& scene) {
     return ids;
 }
 
+// The order of a slice's new entries: by position, then primitive. A position several faces
+// share keeps the first one's float (0.0 and -0.0 compare equal).
+void SortEntries(std::vector<std::pair<float, SliceEntry>>& adds) {
+    std::sort(adds.begin(), adds.end(), [](const auto& x, const auto& y) {
+        return x.first < y.first || (x.first == y.first && x.second.primId < y.second.primId);
+    });
+}
+
 }  // namespace
 
 SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
@@ -171,11 +179,7 @@ void SetStructure::PlaceSlicePositions() {
     stats_.duplicatesRemoved = 0;
     for (int a = 0; a < 3; ++a) {
         auto& adds = perAxis[a];
-        // Insert's order: a position shared by several faces keeps the first one's float
-        // (0.0 and -0.0 are equal, and either could come first otherwise).
-        std::sort(adds.begin(), adds.end(), [](const auto& x, const auto& y) {
-            return x.first < y.first || (x.first == y.first && x.second.primId < y.second.primId);
-        });
+        SortEntries(adds);  // Insert's order, so the same float stands for a shared position
         std::vector<float> positions;
         positions.reserve(adds.size());
         for (const auto& e : adds) {
@@ -296,9 +300,7 @@ void SetStructure::Insert(const std::vector<uint32_t>& requested) {
 
     for (int a = 0; a < 3; ++a) {
         auto& adds = perAxis[a];
-        std::sort(adds.begin(), adds.end(), [](const auto& x, const auto& y) {
-            return x.first < y.first || (x.first == y.first && x.second.primId < y.second.primId);
-        });
+        SortEntries(adds);
         // Merge the new positions into the sorted, deduplicated slice list.
         std::vector<float> merged;
         std::vector<Slice> slices;

@@ -427,6 +427,20 @@ TEST(SliceIndexCrowded, BisectsABucketOfManySlices) {
     }
 }
 
+// A random scene of the invariant tests: some degenerate, duplicated and axis-aligned objects.
+Scene InvariantScene(size_t n, uint64_t seed, const KindWeights& kinds, Layout layout,
+                     double duplicateFraction) {
+    RandomSceneOptions so;
+    so.nPrims = n;
+    so.seed = seed;
+    so.kinds = kinds;
+    so.layout = layout;
+    so.degenerateFraction = 0.1;
+    so.duplicateFraction = duplicateFraction;
+    so.axisAlignedFraction = 0.3;
+    return testutil::RandomScene(so);
+}
+
 TEST(SetStructureInvariants, RandomScenes) {
     const std::vector<SetOptions> configs = {
         CountOptions(1, 1), CountOptions(3, 5), CountOptions(8, 8, true),
@@ -438,15 +452,7 @@ TEST(SetStructureInvariants, RandomScenes) {
           KindWeights::Only(PrimKind::kCone)}) {
         for (Layout layout : {Layout::kSpread, Layout::kClustered}) {
             for (size_t n : {1, 5, 40, 150}) {
-                RandomSceneOptions so;
-                so.nPrims = n;
-                so.seed = ++seed;
-                so.kinds = kinds;
-                so.layout = layout;
-                so.degenerateFraction = 0.1;
-                so.duplicateFraction = 0.1;
-                so.axisAlignedFraction = 0.3;
-                const Scene scene = testutil::RandomScene(so);
+                const Scene scene = InvariantScene(n, ++seed, kinds, layout, 0.1);
                 if (LiveIds(scene).empty()) continue;
                 for (size_t c = 0; c < configs.size(); ++c) {
                     const std::string what =
@@ -473,15 +479,8 @@ TEST(SetStructurePositionsOnly, EqualTheFullBuildsPositions) {
     for (const KindWeights& kinds : {KindWeights{}, KindWeights::Only(PrimKind::kSphere)}) {
         for (Layout layout : {Layout::kSpread, Layout::kClustered}) {
             for (size_t n : {1, 40, 300}) {
-                RandomSceneOptions so;
-                so.nPrims = n;
-                so.seed = ++seed;
-                so.kinds = kinds;
-                so.layout = layout;
-                so.degenerateFraction = 0.1;
-                so.duplicateFraction = 0.2;  // shared coordinates: duplicates to remove
-                so.axisAlignedFraction = 0.3;
-                const Scene scene = testutil::RandomScene(so);
+                // More shared coordinates: duplicates to remove.
+                const Scene scene = InvariantScene(n, ++seed, kinds, layout, 0.2);
                 for (uint8_t marking : {uint8_t(0), uint8_t(kMarkSphere)}) {
                     SetOptions o;
                     o.marking = marking;  // sphere: the central slices too
