@@ -123,6 +123,9 @@ PuRun RunPu(const Scene& scene, const Options& o, uint32_t first, uint32_t chunk
         routers.push_back(std::make_unique<Router>(*transports.back(), o.dist.topology));
     }
     SetDistribution parts = DistributeSet(scene, o.accel.set, o.dist, int(layout.aus.size()));
+    for (size_t unit = 0; unit < layout.aus.size(); ++unit) {
+        parts.unitBoxes.push_back(CutUnitShare(parts, int(unit)));
+    }
     std::vector<Rank> ranks(kRanks);
     for (int r : layout.aus) ranks[size_t(r)] = MakeAu(*routers[size_t(r)], layout, o, parts);
     ranks[kPu] = MakePu(*routers[kPu], layout, o, scene, frame, parts);
