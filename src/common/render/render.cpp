@@ -1,7 +1,10 @@
 #include "common/render/render.h"
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "common/util/interrupt.h"
@@ -393,9 +396,29 @@ bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
             }
         }
     };
+    std::mutex doneMutex;
+    std::condition_variable doneCv;
+    int running = nThreads - 1;
     std::vector<std::thread> pool;
-    for (int t = 1; t < nThreads; ++t) pool.emplace_back(worker, t);
+    for (int t = 1; t < nThreads; ++t) {
+        pool.emplace_back([&, t] {
+            worker(t);
+            std::lock_guard<std::mutex> lock(doneMutex);
+            --running;
+            doneCv.notify_one();
+        });
+    }
     worker(0);
+    if (poll_) {
+        // The other threads may have taken every band (or still trace theirs): the calling
+        // thread keeps answering messages until they are done, so a PU never goes deaf.
+        std::unique_lock<std::mutex> lock(doneMutex);
+        do {
+            lock.unlock();
+            poll_();
+            lock.lock();
+        } while (!doneCv.wait_for(lock, std::chrono::milliseconds(1), [&] { return running == 0; }));
+    }
     for (auto& th : pool) th.join();
     for (const RenderStats& s : perThread) stats += s;
     return !Interrupted();
