@@ -134,7 +134,8 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
                 types.push_back(ExrPixelType::Float);
             }
         }
-        WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report));
+        WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report),
+                 options.exrCompression);
         written.push_back(exrPath);
         WritePngGrey(pngPath, w, h, grey);
         written.push_back(pngPath);
@@ -160,7 +161,8 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
                 types.push_back(ExrPixelType::Float);
             }
         }
-        WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report));
+        WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report),
+                 options.exrCompression);
         written.push_back(exrPath);
         const bool srgb = PreviewEncodingOf(options) == PreviewEncoding::kSrgb;
         WritePngRgb(pngPath, frame.width, frame.height,

@@ -285,6 +285,15 @@ const std::vector<OptionSpec>& Specs() {
          }},
         {"--half", "", "off", "write the EXR in half floats instead of floats",
          [](Options& o, auto&, auto&) { o.halfFloat = true; }},
+        {"--exr-compression", "piz|zip|none", "piz",
+         "the EXR's lossless compression: piz is the smallest on renders, none writes about 1.6x "
+         "larger files in a tenth of the time",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "piz") o.exrCompression = ExrCompression::kPiz;
+             else if (v == "zip") o.exrCompression = ExrCompression::kZip;
+             else if (v == "none") o.exrCompression = ExrCompression::kNone;
+             else Bad(n, v, "piz, zip or none");
+         }},
         {"--from", "X,Y,Z", "the scene's", "camera position",
          [](Options& o, auto& n, auto& v) { o.scene.from = ParseVec3(n, v); }},
         {"--at", "X,Y,Z", "the scene's", "point at the image centre",

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/factory/accel_settings.h"
+#include "common/image/exr_io.h"  // ExrCompression
 #include "common/util/cpu_affinity.h"  // AvailableCores, --threads' default
 #include "common/render/render_settings.h"
 #include "common/scene/scene_settings.h"
@@ -40,6 +41,7 @@ struct Options {
     std::string referenceExr;  // --reference: report the image's error against this EXR
     FovConvention fov = FovConvention::kEdges;
     bool halfFloat = false;
+    ExrCompression exrCompression = ExrCompression::kPiz;  // --exr-compression
 
     std::vector<std::string> argv;  // the command line as given, for the statistics
 };

@@ -63,7 +63,8 @@ TEST(Options, EachKind) {
     const Options o = Parse({"s.nff", "-o", "x.exr", "--res", "64x32", "--spp=4", "--half",
                              "--mode", "primary", "--accel", "octree", "--translate", "1,2,3",
                              "--scale", "0.5", "--light", "1,2,3,0.5,0.5,0.5", "-q",
-                             "--max-memory", "512M", "--no-blank-bypass"});
+                             "--max-memory", "512M", "--no-blank-bypass",
+                             "--exr-compression", "none"});
     EXPECT_EQ(o.outputExr, "x.exr");  // a path
     EXPECT_EQ(*o.scene.width, 64);          // WxH
     EXPECT_EQ(*o.scene.height, 32);
@@ -78,6 +79,7 @@ TEST(Options, EachKind) {
     EXPECT_TRUE(o.quiet);
     EXPECT_EQ(o.accel.maxMemoryBytes, 512ull << 20);  // a size
     EXPECT_FALSE(o.accel.set.blankBypass);
+    EXPECT_EQ(o.exrCompression, ExrCompression::kNone);
 }
 
 TEST(Options, HelpAndVersionWinOverTheRest) {

@@ -61,15 +61,17 @@ void WriteExr(const std::string& path, const ImageF& image, ExrPixelType type,
 
 void WriteExr(const std::string& path, const ImageF& image,
               const std::vector<ExrPixelType>& channelTypes, const ExrAttributes& attributes,
-              int threads) {
+              int threads, ExrCompression compression) {
     CheckImage(path, image, channelTypes);
     AtomicFile file(path);
     try {
         Imf::Header header(image.width, image.height);
-        // PIZ, lossless: on rendered float images both faster than ZIP and smaller (the
+        // PIZ by default: on rendered float images both faster than ZIP and smaller (the
         // wavelet suits noisy floats; ZIP's deflate spends its time on bytes that do not
         // compress).
-        header.compression() = Imf::PIZ_COMPRESSION;
+        header.compression() = compression == ExrCompression::kNone  ? Imf::NO_COMPRESSION
+                               : compression == ExrCompression::kZip ? Imf::ZIP_COMPRESSION
+                                                                     : Imf::PIZ_COMPRESSION;
         for (const auto& [name, value] : attributes)
             header.insert(name, Imf::StringAttribute(value));
 

@@ -12,6 +12,11 @@ namespace setmpi {
 
 enum class ExrPixelType { Float, Half };
 
+// Lossless compressions only (the pixels read back bit for bit). PIZ is the smallest on
+// rendered floats; none writes ~1.6x larger files in a tenth of the time (for studies that
+// compare and delete their images).
+enum class ExrCompression { kPiz, kZip, kNone };
+
 // Name/value pairs stored as Imf::StringAttribute in the header.
 using ExrAttributes = std::vector<std::pair<std::string, std::string>>;
 
@@ -25,7 +30,7 @@ void WriteExr(const std::string& path, const ImageF& image, ExrPixelType type = 
 // on `threads` threads (the same file whatever their number).
 void WriteExr(const std::string& path, const ImageF& image,
               const std::vector<ExrPixelType>& channelTypes, const ExrAttributes& attributes,
-              int threads = 1);
+              int threads = 1, ExrCompression compression = ExrCompression::kPiz);
 
 // What ReadExr returns. OpenEXR keeps channels sorted by name, so channelNames come back in
 // that order (R, G, B reads as B, G, R); attributes are every string attribute, sorted by name.

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -166,6 +168,36 @@ TEST_F(ExrTest, FloatRoundTripIsExactWithAttributes) {
                 EXPECT_EQ(v, value);
             }
         EXPECT_TRUE(found) << name;
+    }
+}
+
+TEST_F(ExrTest, EveryCompressionIsLosslessAndTheChosenOne) {
+    // Flat patches (as a render's background and walls) with a few specials: every compression
+    // reads back bit for bit; "none" stores at least the raw floats, PIZ and ZIP far less (so
+    // the choice reached the file).
+    const int w = 64, h = 48;
+    ImageF img(w, h, {"R", "G", "B"});
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) img.Set(x, y, c, 0.25f * float((x / 8 + y / 8) % 4) + 0.1f * float(c));
+    img.Set(3, 4, 0, std::numeric_limits<float>::infinity());
+    img.Set(5, 6, 1, 1.0e-40f);  // denormal
+    const size_t raw = size_t(w) * size_t(h) * 3 * sizeof(float);
+    for (ExrCompression c : {ExrCompression::kPiz, ExrCompression::kZip, ExrCompression::kNone}) {
+        const std::string path = Path("c" + std::to_string(int(c)) + ".exr");
+        WriteExr(path, img, std::vector<ExrPixelType>(3, ExrPixelType::Float), {}, 2, c);
+        const ExrImage back = ReadExr(path);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (const char* name : {"R", "G", "B"}) {
+                    const int i = img.ChannelIndex(name), j = back.image.ChannelIndex(name);
+                    EXPECT_EQ(std::bit_cast<uint32_t>(back.image.Get(x, y, j)),
+                              std::bit_cast<uint32_t>(img.Get(x, y, i)))
+                        << int(c) << " " << name << " at " << x << "," << y;
+                }
+        const size_t bytes = fs::file_size(path);
+        if (c == ExrCompression::kNone) EXPECT_GE(bytes, raw);
+        else EXPECT_LT(bytes, raw / 2) << int(c);
     }
 }
 
