@@ -33,14 +33,21 @@ assert abs(a["filter_ratio"] * i["attempted"] - n * a["rays"]["total"]) <= 1e-6 
 PY
     rm -f oct.* cls.*
 done
-# SET fills the slice and cell statistics of interface.md.
+# SET fills the slice and cell statistics of interface.md: the slice walk builds the cells,
+# the default brick walk places the slices and leaves the cells to the first ray that needs them
+# (none here), and says so with 0 cells.
 expect_exit 0 "set stats" -- "$SET_MPI" "$SRC/tests/data/tetra_2.nff" --mode primary --res 32x32 \
-    --accel set -o set.exr --stats set.json -q
-python3 - set.json <<'PY' || fail "SET statistics: slices and cells"
+    --accel set --walk slices -o set.exr --stats set.json -q
+expect_exit 0 "set stats, bricks" -- "$SET_MPI" "$SRC/tests/data/tetra_2.nff" --mode primary \
+    --res 32x32 --accel set -o bricks.exr --stats bricks.json -q
+python3 - set.json bricks.json <<'PY' || fail "SET statistics: slices and cells"
 import json, sys
-s = json.load(open(sys.argv[1]))
+s, b = (json.load(open(p)) for p in sys.argv[1:3])
 assert all(s["slices"][a] > 0 for a in "xyz"), s["slices"]
 assert s["cells"] > 0 and 0 <= s["empty_cells_pct"] <= 100, s
+assert b["slices"] == s["slices"], (b["slices"], s["slices"])
+assert b["cells"] == 0 and b["structure"]["set_brick_records"] > 0, b
+assert b["bytes"] < s["bytes"], (b["bytes"], s["bytes"])
 PY
 # --trace-pixel prints SET's walk of one ray and checks it against brute force.
 expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300 \

@@ -12,7 +12,15 @@
 namespace setmpi {
 
 SetTracer::SetTracer(const Scene& scene, const SetOptions& options)
-    : scene_(scene), set_(scene, options) {
+    : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
+    // The brick walk reads the extents' faces from the bricks: the slices' cells wait for the
+    // first ray that needs the slice walk (from far outside the scene), which most renders
+    // never trace. Their positions are placed, for the statistics' slice counts.
+    if (options.walk == SetWalk::kBricks) {
+        set_.PlaceSlicePositions();
+    } else {
+        set_.BuildSlices();
+    }
     RebuildWalkIndexes();
 }
 

@@ -46,7 +46,13 @@ public:
     // With the brick walk, cubical extents (marks test one ray at a time) and --packets on.
     bool TracesPackets() const override;
     size_t Bytes() const override;
+    // The structure as it stands: with the brick walk its slices wait for the first ray that
+    // needs them (SlicesBuilt). BuiltStructure builds them first, for what reads the slices.
     const SetStructure& Structure() const { return set_; }
+    const SetStructure& BuiltStructure() const {
+        EnsureSlices();
+        return set_;
+    }
     // Face records of the brick walk (0 with the slice walk).
     size_t BrickRecords() const { return bricks_.nRecords; }
     const BrickIndex& Bricks() const { return bricks_; }

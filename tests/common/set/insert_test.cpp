@@ -51,7 +51,7 @@ TEST(SetInsert, InsertThenTraceEqualsBuildThenTrace) {
         SetTracer grown(scene, options, first);
         grown.Insert(second);
         grown.Insert(third);
-        ExpectSameStructure(built.Structure(), grown.Structure());
+        ExpectSameStructure(built.BuiltStructure(), grown.Structure());
 
         RandomRayOptions ro;
         ro.seed = 5;
