@@ -91,11 +91,12 @@ file(GLOB SET_ROLE_SOURCES CONFIGURE_DEPENDS
 add_library(set_roles STATIC ${SET_ROLE_SOURCES})
 target_link_libraries(set_roles PUBLIC set_dist)
 
-# The command line (src/app/options.*) and each layer's settings made from it: no MPI, so the
-# unit tests link it.
+# The command line (src/app/options.*), each layer's settings made from it, and the check a
+# run can make of its own hits (--verify-every): no MPI, so the unit tests link it.
 add_library(set_options STATIC
   ${CMAKE_SOURCE_DIR}/src/app/options.cpp
-  ${CMAKE_SOURCE_DIR}/src/app/settings.cpp)
+  ${CMAKE_SOURCE_DIR}/src/app/settings.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/verify_eye_rays.cpp)
 target_link_libraries(set_options PUBLIC set_common)
 
 # A rank's role map and its step (src/app/rank_roles.*, node.*): every role, over a Transport,
@@ -112,6 +113,7 @@ file(GLOB SET_APP_SOURCES CONFIGURE_DEPENDS
 list(REMOVE_ITEM SET_APP_SOURCES
   ${CMAKE_SOURCE_DIR}/src/app/options.cpp
   ${CMAKE_SOURCE_DIR}/src/app/settings.cpp
+  ${CMAKE_SOURCE_DIR}/src/app/verify_eye_rays.cpp
   ${CMAKE_SOURCE_DIR}/src/app/node.cpp
   ${CMAKE_SOURCE_DIR}/src/app/rank_roles.cpp)
 add_executable(set_mpi ${SET_APP_SOURCES})

@@ -179,6 +179,19 @@ const std::vector<OptionSpec>& Specs() {
              else if (v == "fine") o.accel.set.brickGrid = BrickGrid::kFine;
              else Bad(n, v, "auto, coarse or fine");
          }},
+        {"--set-budget", "auto|fast|SIZE", "auto",
+         "SET brick walk: the memory its index may take; fast: the fastest bricks whatever "
+         "they weigh; SIZE (e.g. 300M): the fastest that keep the whole structure within "
+         "SIZE (else the smallest there are); auto: fast below 50,000 primitives, bricks of "
+         "four times the faces above (a third less memory, as fast there)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "auto") o.accel.set.budget = SetBudget::kAuto;
+             else if (v == "fast") o.accel.set.budget = SetBudget::kFast;
+             else {
+                 o.accel.set.budget = SetBudget::kBytes;
+                 o.accel.set.budgetBytes = ParseByteSize(n, v);
+             }
+         }},
         {"--marking", "cubical|LIST|all", "cubical",
          "SET marks beyond cubical extents, LIST of: sphere (central slices, 6.2, corrected), "
          "plane (1T/2T/12T sides and the Lemma 19 filter, 6.3), new (7.16: planar primitives "
@@ -212,6 +225,11 @@ const std::vector<OptionSpec>& Specs() {
              }
              o.tracePixel = std::make_pair(int(c[0]), int(c[1]));
          }},
+        {"--verify-every", "N", "off",
+         "after the render, trace every N-th eye ray of the ray grid again by brute force and "
+         "compare the hits bit for bit (statistics: verify); any difference is an error and "
+         "no output is written",
+         [](Options& o, auto& n, auto& v) { o.verifyEvery = uint64_t(ParseInt(n, v, 1, 1ll << 40)); }},
         {"--octree-height", "H", "10", "octree: maximum height (0: one leaf)",
          [](Options& o, auto& n, auto& v) {
              o.accel.octree.maxHeight = int(ParseInt(n, v, 0, 20));
@@ -599,6 +617,10 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     if (options.scene.spd && (render.cutoff > 0.0f || render.adaptive > 0.0f || render.spp > 1)) {
         throw UsageError("--spd traces every ray of the procedure: no --cutoff, --adaptive or "
                          "--spp (its pixels average their four corner rays)");
+    }
+    if (options.verifyEvery && (render.spp > 1 || render.adaptive > 0.0f)) {
+        throw UsageError("--verify-every checks the one eye ray a grid point traces: not with "
+                         "--spp or --adaptive");
     }
     if (!options.referenceExr.empty() && options.render.mode != Mode::kShade) {
         throw UsageError("--reference compares shaded images: not with --mode primary or secondary");

@@ -35,6 +35,7 @@ struct Options {
     std::string hitsPath;      // --hits
     std::string statsPath;     // --stats
     std::optional<std::pair<int, int>> tracePixel;  // print this pixel's walk and stop
+    uint64_t verifyEvery = 0;  // --verify-every: brute force on every N-th eye ray (0: off)
     bool threadsGiven = false;  // --threads on the command line
     bool quiet = false;
     std::optional<bool> progress;  // unset: on when stderr is a terminal

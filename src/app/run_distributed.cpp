@@ -12,6 +12,7 @@
 #include "comm/mpi_transport.h"
 #include "common/util/errors.h"
 #include "app/host_output.h"
+#include "app/verify_eye_rays.h"
 #include "dist/node_memory.h"
 #include "app/rank_roles.h"
 #include "common/image/image_error.h"
@@ -184,6 +185,9 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     if (reference) {
         report.error = CompareRgb(ResolvePixels(frame, hostBuffers.color), frame.width, frame.height,
                                   *reference, options.referenceExr);
+    }
+    if (options.verifyEvery) {
+        report.verify = CheckedAgainstBruteForce(scene, frame, hostBuffers, options);
     }
     report.totalSeconds = sinceStart + Seconds(Clock::now() - t0);
     WriteRunOutputs(options, frame, hostBuffers, report);

@@ -18,6 +18,7 @@
 #include "common/image/image_error.h"
 #include "app/host_output.h"
 #include "app/settings.h"
+#include "app/verify_eye_rays.h"
 #include "common/render/render.h"
 #include "common/report/run_report.h"
 #include "common/scene/setup.h"
@@ -145,8 +146,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
     }
 
     const auto tBuild = Clock::now();
-    std::unique_ptr<Accelerator> accel =
-        MakeAccelerator(scene, options.accel, report.structure);
+    AccelSettings accelSettings = options.accel;
+    accelSettings.set.buildThreads = std::max(1, options.render.threads);
+    std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, accelSettings, report.structure);
     const double accelSeconds = Since(tBuild);
 
     if (options.tracePixel) {
@@ -254,6 +256,9 @@ int RunJob(MpiSession& mpi, const Options& options) {
     if (reference) {
         report.error = CompareRgb(ResolvePixels(frame, buffers.color), frame.width, frame.height,
                                   *reference, options.referenceExr);
+    }
+    if (options.verifyEvery) {
+        report.verify = CheckedAgainstBruteForce(scene, frame, buffers, options);
     }
     report.totalSeconds = Since(tStart);
     WriteRunOutputs(options, frame, buffers, report);

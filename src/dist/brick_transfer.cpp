@@ -43,6 +43,7 @@ std::vector<char> PackBrickLayout(const BrickIndex& b, BrickGrid chosenGrid) {
     p.Put(uint64_t(b.NumBlocks()));
     p.Put(uint64_t(b.nRecords));
     p.Put(b.margin);
+    p.Put(b.facesPerFineBox);
     return p.bytes;
 }
 
@@ -57,6 +58,7 @@ BrickIndex UnpackBrickLayout(const std::vector<char>& bytes, BrickGrid& chosenGr
     nBlocks = size_t(r.Get<uint64_t>());
     b.nRecords = size_t(r.Get<uint64_t>());
     b.margin = r.Get<float>();
+    b.facesPerFineBox = r.Get<float>();
     if (!r.AtEnd()) throw std::runtime_error("packed brick layout: bytes left over");
     return b;
 }

@@ -82,6 +82,12 @@ else
     fail "progress bar under mpirun shows $rate Mrays/s"
 fi
 
+# --verify-every under mpirun: the host checks the gathered hit map against brute force.
+expect_exit 0 "np 4 --verify-every 7" -- mpirun_cmd -np 4 "$SET_MPI" "$scene" "${common[@]}" -o v.exr \
+    --stats v.json --verify-every 7
+python3 -c "import json, sys; v = json.load(open('v.json'))['verify']; sys.exit(not (v['differ'] == 0 and v['rays'] == (49 * 49 + 6) // 7))" \
+    && pass "np 4 verified 1 eye ray in 7" || fail "np 4 --verify-every statistics"
+
 # Layouts that cannot work: exit 2 with what would.
 expect_exit 2 "np 3 (not a power of two)" -- mpirun_cmd -np 3 "$SET_MPI" "$scene" "${common[@]}" -o x.exr
 expect_stderr "power of two" "np 3 names the rule"

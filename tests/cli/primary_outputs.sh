@@ -49,6 +49,14 @@ assert b["slices"] == s["slices"], (b["slices"], s["slices"])
 assert b["cells"] == 0 and b["structure"]["set_brick_records"] > 0, b
 assert b["bytes"] < s["bytes"], (b["bytes"], s["bytes"])
 PY
+# --verify-every: every 5th eye ray against brute force, in the statistics and the summary.
+expect_exit 0 "verify-every" -- "$SET_MPI" "$SRC/tests/data/tetra_2.nff" --mode primary --res 32x32 \
+    --verify-every 5 -o v.exr --stats v.json
+python3 -c "import json, sys; v = json.load(open('v.json'))['verify']; sys.exit(not (v == {'every': 5, 'rays': 205, 'differ': 0}))" \
+    && pass "verify-every: 205 rays, none differ" || fail "verify-every statistics"
+expect_stderr "1 eye ray in 5 (205 rays), all the same hits" "verify-every in the summary"
+expect_exit 2 "verify-every with --spp" -- "$SET_MPI" "$SRC/tests/data/tetra_2.nff" --spp 4 --verify-every 5
+expect_stderr "verify-every" "the --spp conflict names --verify-every"
 # --trace-pixel prints SET's walk of one ray and checks it against brute force.
 expect_exit 0 "trace-pixel" -- "$SET_MPI" "$SRC/tests/data/balls_2.nff" --accel set --trace-pixel 256,300 \
     --packets on

@@ -33,7 +33,11 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const AccelSett
                            {"set_blank_boxes", st.blankBoxes},
                            {"set_blank_marks", st.blankMarks},
                            {"set_brick_records", set->BrickRecords()},
-                           {"set_brick_grid_fine", set->ChosenBrickGrid() == BrickGrid::kFine}};
+                           {"set_brick_grid_fine", set->ChosenBrickGrid() == BrickGrid::kFine},
+                           {"set_brick_faces_per_box", uint64_t(set->Bricks().facesPerFineBox)},
+                           {"set_budget_bytes", settings.set.budget == SetBudget::kBytes
+                                                    ? settings.set.budgetBytes
+                                                    : 0}};
             return set;
         }
     }

@@ -148,6 +148,13 @@ std::string StatsJson(const RunReport& r) {
         w.Field("psnr_db", r.error->psnrDb);
         w.EndObject();
     }
+    if (r.verify) {
+        w.Key("verify").BeginObject();
+        w.Field("every", r.verify->every);
+        w.Field("rays", r.verify->rays);
+        w.Field("differ", r.verify->differ);
+        w.EndObject();
+    }
     WriteObject(w, "saved", Collect(kSavedStats, r.stats));
     WriteObject(w, "intersections", Collect(kIntersectionStats, total));
     w.Key("per_kind").BeginObject();
@@ -387,6 +394,12 @@ std::string SummaryText(const RunReport& r) {
             }
             out << "\n";
         }
+    }
+    if (r.verify) {
+        std::snprintf(line, sizeof line,
+                      "  verified against brute force: 1 eye ray in %llu (%llu rays), all the same hits\n",
+                      (unsigned long long)r.verify->every, (unsigned long long)r.verify->rays);
+        out << line;
     }
     if (r.error) {
         std::snprintf(line, sizeof line, "  error against %s: RMSE %.5f, max %.4f, PSNR %.2f dB\n",

@@ -70,6 +70,12 @@ struct ReportSettings {
     std::string referenceExr;  // --reference: the error section names it
 };
 
+// --verify-every N: every Nth eye ray of the grid traced again by brute force.
+struct EyeRayCheck {
+    uint64_t every = 0, rays = 0, differ = 0;
+    int firstX = -1, firstY = -1;  // the first grid point that differs, row by row
+};
+
 struct RunReport {
     std::string scene;
     std::string accel;
@@ -88,6 +94,7 @@ struct RunReport {
     std::vector<std::string> argv;
     ReportSettings settings;
     std::optional<ImageError> error;  // against --reference
+    std::optional<EyeRayCheck> verify;  // --verify-every
 };
 
 // Fills the scene-derived fields (path, primitive counts).

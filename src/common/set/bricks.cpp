@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "common/util/check.h"
+#include "common/util/parallel_for.h"
 
 namespace setmpi {
 namespace {
@@ -87,26 +89,117 @@ std::vector<BrickFace> ExtentFaces(const std::vector<ExtentPiece>& pieces) {
     return faces;
 }
 
-BrickIndex BuildBrickIndex(const std::vector<ExtentPiece>& pieces, const Aabb& box, float scale,
-                           const BrickSizing& sizing) {
-    return BuildBrickIndex(ExtentFaces(pieces), box, scale, sizing);
+namespace {
+
+// The faces the bricks list, by index: BuildBrickIndex reads them in index order (in parts,
+// one a thread), so a source need not hold them.
+class PieceFaceSource {
+public:
+    explicit PieceFaceSource(const std::vector<ExtentPiece>& pieces) : pieces_(pieces) {}
+    size_t Size() const { return kFaceKinds * pieces_.size(); }
+    // ExtentFaces' i-th face.
+    BrickFace At(size_t i) const {
+        const ExtentPiece& piece = pieces_[i / kFaceKinds];
+        const uint32_t kind = uint32_t(i % kFaceKinds);
+        const int a = int(kind / 2), u = AxisU(a), v = AxisV(a);
+        const Aabb& x = piece.box;
+        const float pos = kind % 2 ? x.hi[a] : x.lo[a];
+        return BrickFace{FaceRecord{pos, x.lo[u], x.hi[u], x.lo[v], x.hi[v], piece.id}, kind};
+    }
+
+private:
+    const std::vector<ExtentPiece>& pieces_;
+};
+
+class ListedFaceSource {
+public:
+    explicit ListedFaceSource(const std::vector<BrickFace>& faces) : faces_(faces) {}
+    size_t Size() const { return faces_.size(); }
+    const BrickFace& At(size_t i) const { return faces_[i]; }
+
+private:
+    const std::vector<BrickFace>& faces_;
+};
+
+// The order of a list: lower faces are read by rays moving up their axis (ascending pos),
+// upper faces by rays moving down (descending pos); ties by id.
+bool ListOrder(bool upper, const FaceRecord& p, const FaceRecord& q) {
+    if (p.pos != q.pos) return upper ? p.pos > q.pos : p.pos < q.pos;
+    return p.primId < q.primId;
 }
 
-BrickIndex BuildBrickIndex(const std::vector<BrickFace>& shared, const Aabb& box, float scale,
-                           const BrickSizing& sizing) {
-    BrickIndex index;
+void SetLane(FaceBlock& b, int l, const FaceRecord& r) {
+    b.pos[l] = r.pos;
+    b.u0[l] = r.u0;
+    b.u1[l] = r.u1;
+    b.v0[l] = r.v0;
+    b.v1[l] = r.v1;
+    b.primId[l] = r.primId;
+}
+
+void SetPadding(FaceBlock& b, int l) {
+    b.pos[l] = std::numeric_limits<float>::quiet_NaN();
+    b.u0[l] = b.v0[l] = kInf;
+    b.u1[l] = b.v1[l] = -kInf;
+    b.primId[l] = UINT32_MAX;
+}
+
+// Calls f(list) for every list (fine box and kind) the face reaches.
+template <typename F>
+void ForEachSlot(const BrickIndex& index, const Face& face, F&& f) {
+    ForEachBox(index.coarse, face.lo, face.hi, [&](size_t c) {
+        const BrickIndex::Fine& fine = index.fine[c];
+        ForEachBox(fine.grid, face.lo, face.hi, [&](size_t b) {
+            f(kFaceKinds * (fine.firstBox + b) + size_t(face.kind));
+        });
+    });
+}
+
+// A build counted but not filled: the grids, every list's length and block offsets, and each
+// part's first place in each list. What it will weigh is known before a block is allocated.
+struct BrickPlan {
+    BrickIndex index;                             // grids and start; no blocks yet
+    std::vector<std::vector<uint32_t>> partFill;  // per part, its first place in each list
+    std::vector<uint32_t> length;                 // records per list
+    size_t Bytes() const {
+        return index.Bytes() + size_t(index.start.empty() ? 0 : index.start.back()) * sizeof(FaceBlock);
+    }
+};
+
+// Every list's records are counted (Plan), then written straight into their blocks and each
+// list sorted in place (Fill): no copy of the faces or of the records is held beside the
+// blocks. The faces are read in parts, one a thread; a list holds its records in face order
+// before the sort (part t's after part t - 1's), so the index is the same for any number of
+// threads.
+template <typename Source>
+BrickPlan Plan(const Source& src, const Aabb& box, float scale, const BrickSizing& sizing,
+               int threads) {
+    BrickPlan plan;
+    BrickIndex& index = plan.index;
     index.margin = kBrickMarginRel * scale;
-    std::vector<Face> faces;
-    faces.reserve(shared.size());
-    for (const BrickFace& f : shared) faces.push_back(Reach(f, index.margin));
+    index.facesPerFineBox = float(sizing.facesPerFineBox);
+    const float margin = index.margin;
+    const size_t nFaces = src.Size();
     const Vec3 extent = glm::max(box.Extent(), Vec3(0.0f));
-    index.coarse = SizeGrid(box.lo, extent, double(faces.size()), sizing.facesPerCoarseBox, 256);
+    index.coarse = SizeGrid(box.lo, extent, double(nFaces), sizing.facesPerCoarseBox, 256);
     const BoxGrid& cg = index.coarse;
     const size_t nCoarse = cg.NumBoxes();
 
     // Pass 1: faces per coarse box, which size the fine grids.
-    std::vector<uint32_t> coarseCount(nCoarse, 0);
-    for (const Face& f : faces) ForEachBox(cg, f.lo, f.hi, [&](size_t c) { ++coarseCount[c]; });
+    std::vector<std::vector<uint32_t>>& partCount = plan.partFill;
+    partCount.resize(static_cast<size_t>(threads));
+    ParallelParts(nFaces, threads, [&](size_t b, size_t e, int t) {
+        std::vector<uint32_t>& count = partCount[size_t(t)];
+        count.assign(nCoarse, 0);
+        for (size_t f = b; f < e; ++f) {
+            const Face face = Reach(src.At(f), margin);
+            ForEachBox(cg, face.lo, face.hi, [&](size_t c) { ++count[c]; });
+        }
+    });
+    std::vector<uint32_t> coarseCount = std::move(partCount[0]);
+    for (size_t t = 1; t < partCount.size(); ++t) {
+        for (size_t c = 0; c < nCoarse; ++c) coarseCount[c] += partCount[t][c];
+    }
     index.fine.resize(nCoarse);
     size_t nFine = 0;
     uint32_t i[3];
@@ -127,78 +220,125 @@ BrickIndex BuildBrickIndex(const std::vector<BrickFace>& shared, const Aabb& box
             }
         }
     }
-    // Passes 2 and 3: count, then place, the records of every fine box and kind.
-    std::vector<uint32_t> start(kFaceKinds * nFine + 1, 0);
-    std::vector<FaceRecord> records;
-    std::vector<uint32_t> fill;
-    for (int pass = 0; pass < 2; ++pass) {
-        if (pass == 1) {
-            for (size_t k = 0; k + 1 < start.size(); ++k) start[k + 1] += start[k];
-            records.resize(start.back());
-            fill.assign(start.begin(), start.end() - 1);
+    coarseCount = {};
+    const size_t nSlots = kFaceKinds * nFine;
+
+    // Pass 2: records per list and part; then each part's first place in each list.
+    ParallelParts(nFaces, threads, [&](size_t b, size_t e, int t) {
+        std::vector<uint32_t>& count = partCount[size_t(t)];
+        count.assign(nSlots, 0);
+        for (size_t f = b; f < e; ++f) {
+            ForEachSlot(index, Reach(src.At(f), margin), [&](size_t k) { ++count[k]; });
         }
-        for (const Face& f : faces) {
-            ForEachBox(cg, f.lo, f.hi, [&](size_t c) {
-                const BrickIndex::Fine& fine = index.fine[c];
-                ForEachBox(fine.grid, f.lo, f.hi, [&](size_t b) {
-                    const size_t slot = kFaceKinds * (fine.firstBox + b) + size_t(f.kind);
-                    if (pass == 0) {
-                        ++start[slot + 1];
-                    } else {
-                        records[fill[slot]++] = f.record;
-                    }
-                });
-            });
+    });
+    plan.length.assign(nSlots, 0);
+    for (size_t k = 0; k < nSlots; ++k) {
+        uint32_t at = 0;
+        for (auto& count : partCount) {
+            const uint32_t n = count[k];
+            count[k] = at;  // now the part's first place in the list
+            at += n;
         }
-    }
-    // Every slot filled to where the next begins: the walks read a list as start[k]..start[k+1].
-    for (size_t k = 0; k + 1 < start.size(); ++k) DCHECK_EQ(fill[k], start[k + 1]);
-    CHECK_EQ(size_t(start.back()), records.size());
-    // In the order the rays that read a list cross its faces, so a walk stops at the first
-    // face beyond the box: lower faces are read by rays moving up their axis (ascending
-    // pos), upper faces by rays moving down (descending pos); ties by id.
-    for (size_t k = 0; k + 1 < start.size(); ++k) {
-        const bool upper = (k % kFaceKinds) % 2 == 1;
-        std::sort(records.begin() + start[k], records.begin() + start[k + 1],
-                  [upper](const FaceRecord& p, const FaceRecord& q) {
-                      if (p.pos != q.pos) return upper ? p.pos > q.pos : p.pos < q.pos;
-                      return p.primId < q.primId;
-                  });
+        plan.length[k] = at;
     }
     // Packed four to a block, each list's last block padded (FaceBlock).
-    index.nRecords = records.size();
-    index.start.assign(start.size(), 0);
-    for (size_t k = 0; k + 1 < start.size(); ++k) {
-        const uint32_t n = start[k + 1] - start[k];
-        index.start[k + 1] = index.start[k] + (n + kBlockLanes - 1) / kBlockLanes;
+    index.start.assign(nSlots + 1, 0);
+    size_t nRecords = 0;
+    for (size_t k = 0; k < nSlots; ++k) {
+        index.start[k + 1] = index.start[k] + (plan.length[k] + kBlockLanes - 1) / kBlockLanes;
+        nRecords += plan.length[k];
     }
+    index.nRecords = nRecords;
     // The brick layout's block offsets never decrease (an AU ships them as UnitLayout).
-    for (size_t k = 0; k + 1 < index.start.size(); ++k) {
-        CHECK_LE(index.start[k], index.start[k + 1]);
-    }
+    for (size_t k = 0; k < nSlots; ++k) CHECK_LE(index.start[k], index.start[k + 1]);
+    return plan;
+}
+
+template <typename Source>
+BrickIndex Fill(const Source& src, BrickPlan plan, int threads) {
+    BrickIndex index = std::move(plan.index);
+    const std::vector<uint32_t>& length = plan.length;
+    const size_t nSlots = length.size();
+    const float margin = index.margin;
+    // Touched first in order, on all the threads (the pages' faults and zeroing then spread
+    // over them, rather than falling on the scattered writes below).
     index.blocks.resize(index.start.back());
-    for (size_t k = 0; k + 1 < start.size(); ++k) {
-        for (uint32_t i = 0; i < start[k + 1] - start[k]; i += kBlockLanes) {
-            FaceBlock& b = index.blocks[index.start[k] + i / kBlockLanes];
-            for (uint32_t l = 0; l < uint32_t(kBlockLanes); ++l) {
-                if (start[k] + i + l < start[k + 1]) {
-                    const FaceRecord& r = records[start[k] + i + l];
-                    b.pos[l] = r.pos;
-                    b.u0[l] = r.u0;
-                    b.u1[l] = r.u1;
-                    b.v0[l] = r.v0;
-                    b.v1[l] = r.v1;
-                    b.primId[l] = r.primId;
-                } else {
-                    b.pos[l] = std::numeric_limits<float>::quiet_NaN();
-                    b.u0[l] = b.v0[l] = kInf;
-                    b.u1[l] = b.v1[l] = -kInf;
-                    b.primId[l] = UINT32_MAX;
-                }
+    ParallelParts(index.blocks.size(), threads, [&](size_t b, size_t e, int) {
+        std::memset(static_cast<void*>(index.blocks.data() + b), 0, (e - b) * sizeof(FaceBlock));
+    });
+
+    // Pass 3: every record into its list's blocks, in face order.
+    ParallelParts(src.Size(), threads, [&](size_t b, size_t e, int t) {
+        std::vector<uint32_t>& fill = plan.partFill[size_t(t)];
+        for (size_t f = b; f < e; ++f) {
+            const BrickFace bf = src.At(f);
+            ForEachSlot(index, Reach(bf, margin), [&](size_t k) {
+                const uint32_t j = fill[k]++;
+                SetLane(index.blocks[index.start[k] + j / kBlockLanes], int(j % kBlockLanes), bf.record);
+            });
+        }
+    });
+    plan.partFill.clear();
+
+    // Pass 4: each list sorted in the order the rays that read it cross its faces (a walk
+    // stops at the first face beyond the box), and its last block padded.
+    ParallelParts(nSlots, threads, [&](size_t b, size_t e, int) {
+        std::vector<FaceRecord> list;
+        for (size_t k = b; k < e; ++k) {
+            FaceBlock* blocks = index.blocks.data() + index.start[k];
+            const uint32_t n = length[k];
+            list.resize(n);
+            for (uint32_t j = 0; j < n; ++j) list[j] = blocks[j / kBlockLanes].Record(int(j % kBlockLanes));
+            const bool upper = (k % kFaceKinds) % 2 == 1;
+            std::sort(list.begin(), list.end(), [upper](const FaceRecord& p, const FaceRecord& q) {
+                return ListOrder(upper, p, q);
+            });
+            for (uint32_t j = 0; j < n; ++j) SetLane(blocks[j / kBlockLanes], int(j % kBlockLanes), list[j]);
+            for (uint32_t j = n; j < (index.start[k + 1] - index.start[k]) * kBlockLanes; ++j) {
+                SetPadding(blocks[j / kBlockLanes], int(j % kBlockLanes));
             }
         }
-    }
+    });
     return index;
+}
+
+// Small builds are not worth a thread.
+int BuildThreads(size_t nFaces, int threads) {
+    return int(std::clamp<size_t>(size_t(std::max(1, threads)), 1,
+                                  std::max<size_t>(1, nFaces / 4096)));
+}
+
+template <typename Source>
+BrickIndex Build(const Source& src, const Aabb& box, float scale, const BrickSizing& sizing,
+                 int threads) {
+    threads = BuildThreads(src.Size(), threads);
+    return Fill(src, Plan(src, box, scale, sizing, threads), threads);
+}
+
+}  // namespace
+
+BrickIndex BuildBrickIndex(const std::vector<ExtentPiece>& pieces, const Aabb& box, float scale,
+                           const BrickSizing& sizing, int threads) {
+    return Build(PieceFaceSource(pieces), box, scale, sizing, threads);
+}
+
+BrickIndex BuildBrickIndex(const std::vector<BrickFace>& faces, const Aabb& box, float scale,
+                           const BrickSizing& sizing, int threads) {
+    return Build(ListedFaceSource(faces), box, scale, sizing, threads);
+}
+
+BrickIndex BuildBrickIndexWithin(const std::vector<ExtentPiece>& pieces, const Aabb& box,
+                                 float scale, const BrickSizing& sizing, size_t budgetBytes,
+                                 int threads) {
+    const PieceFaceSource src(pieces);
+    threads = BuildThreads(src.Size(), threads);
+    BrickSizing s = sizing;
+    for (;;) {
+        BrickPlan plan = Plan(src, box, scale, s, threads);
+        const bool last = s.facesPerFineBox * 2.0 > kMaxFacesPerFineBox;
+        if (plan.Bytes() <= budgetBytes || last) return Fill(src, std::move(plan), threads);
+        s.facesPerFineBox *= 2.0;
+    }
 }
 
 }  // namespace setmpi

@@ -48,6 +48,7 @@ struct BrickIndex {
     // may use the bricks only while its point tolerance plus the rounding of its box steps
     // stays below the margin (rays from far outside the scene take the slice walk).
     float margin = 0;
+    float facesPerFineBox = 0;  // the sizing it was built with (BrickSizing), for the statistics
     // The lists' offsets and blocks where the walks read them: the vectors above, or the same
     // arrays in memory that the ranks of one machine share (the cached scheme's PUs hold one
     // copy per machine, not per rank: ShareExternal; the vectors then stay empty).
@@ -116,11 +117,19 @@ struct BrickFace {
 std::vector<BrickFace> ExtentFaces(const std::vector<ExtentPiece>& pieces);
 
 // Over the given faces (all of a structure's, or an auxiliary unit's share), inside `box`
-// (the structure's box, whatever the share) with the margin of a structure of size `scale`.
+// (the structure's box, whatever the share) with the margin of a structure of size `scale`,
+// on `threads` threads (the same index for any number).
 BrickIndex BuildBrickIndex(const std::vector<BrickFace>& faces, const Aabb& box, float scale,
-                           const BrickSizing& sizing = kBrickSizingCoarse);
-// Over the faces of the objects' extent pieces.
+                           const BrickSizing& sizing = kBrickSizingCoarse, int threads = 1);
+// Over the faces of the objects' extent pieces (ExtentFaces' faces, without making them).
 BrickIndex BuildBrickIndex(const std::vector<ExtentPiece>& pieces, const Aabb& box, float scale,
-                           const BrickSizing& sizing = kBrickSizingCoarse);
+                           const BrickSizing& sizing = kBrickSizingCoarse, int threads = 1);
+// The same with the fine boxes' faces doubled from sizing's until the index weighs at most
+// budgetBytes (counted before it is filled), or up to kMaxFacesPerFineBox: larger boxes list
+// a face in fewer of them, and their lists grow longer.
+constexpr double kMaxFacesPerFineBox = 96.0;
+BrickIndex BuildBrickIndexWithin(const std::vector<ExtentPiece>& pieces, const Aabb& box,
+                                 float scale, const BrickSizing& sizing, size_t budgetBytes,
+                                 int threads = 1);
 
 }  // namespace setmpi

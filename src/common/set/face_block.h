@@ -20,6 +20,10 @@ struct FaceRecord {
 // its crossing t fails) and an empty rectangle.
 constexpr int kBlockLanes = 4;
 struct alignas(16) FaceBlock {
+    // Left unset: the builds write every lane (a record or padding), and a vector of a
+    // million blocks need not be zeroed first on one thread (BuildBrickIndex's first touch of
+    // them is spread over its threads).
+    FaceBlock() {}
     float pos[kBlockLanes], u0[kBlockLanes], u1[kBlockLanes], v0[kBlockLanes], v1[kBlockLanes];
     uint32_t primId[kBlockLanes];
     bool Real(int lane) const { return pos[lane] == pos[lane]; }  // not padding (NaN)

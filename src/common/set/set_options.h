@@ -35,6 +35,13 @@ inline constexpr bool kPacketsByDefault = true;
 inline constexpr bool kPacketsByDefault = false;
 #endif
 
+// How much memory the brick walk's index may take (--set-budget).
+enum class SetBudget {
+    kAuto,   // the fastest bricks on scenes of fewer than 50,000 pieces, coarser above
+    kFast,   // the fastest bricks whatever they weigh
+    kBytes,  // the fastest bricks under SetOptions::budgetBytes for the whole structure
+};
+
 struct SetOptions {
     SetWalk walk = SetWalk::kBricks;
     BrickGrid brickGrid = BrickGrid::kAuto;
@@ -48,6 +55,10 @@ struct SetOptions {
     // with a face reaching into it, so a ray that stays in a column skips the slices between.
     bool emptySkip = true;
     int skipColumns = 32;  // columns per side of that grid
+    SetBudget budget = SetBudget::kAuto;
+    uint64_t budgetBytes = 0;  // kBytes
+    // Threads the build may use (--threads); the structure is the same for any number.
+    int buildThreads = 1;
     int blankMaxDepth = 14;      // of the octree over slice indices
     size_t blankNodesPerObject = 64;  // node budget of that octree, so thin wide extents
                                       // (a ground plane) cannot make it explode

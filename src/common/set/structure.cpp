@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "common/geometry/primitives.h"
 #include "common/set/marks.h"
 #include "common/util/check.h"
+#include "common/util/parallel_for.h"
 
 namespace setmpi {
 namespace {
@@ -156,6 +158,29 @@ void SortEntries(std::vector<std::pair<float, SliceEntry>>& adds) {
     });
 }
 
+// How many different values `v` holds (0.0 and -0.0 one value; no NaN), by a radix sort of
+// their bits in the float order: three passes of 11 bits, several times std::sort's speed on
+// the millions of extent coordinates of a large scene.
+size_t DistinctFloats(const std::vector<float>& v) {
+    std::vector<uint32_t> keys(v.size()), tmp(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+        const float x = v[i] == 0.0f ? 0.0f : v[i];
+        uint32_t b;
+        std::memcpy(&b, &x, sizeof b);
+        keys[i] = (b & 0x80000000u) ? ~b : (b | 0x80000000u);  // ascending as the floats
+    }
+    for (int shift = 0; shift < 33; shift += 11) {
+        uint32_t count[2049] = {};
+        for (uint32_t k : keys) ++count[((k >> shift) & 2047u) + 1];
+        for (int d = 0; d < 2048; ++d) count[d + 1] += count[d];
+        for (uint32_t k : keys) tmp[count[(k >> shift) & 2047u]++] = k;
+        keys.swap(tmp);
+    }
+    size_t distinct = 0;
+    for (size_t i = 0; i < keys.size(); ++i) distinct += i == 0 || keys[i] != keys[i - 1];
+    return distinct;
+}
+
 }  // namespace
 
 SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
@@ -189,6 +214,32 @@ void SetStructure::PlaceSlicePositions() {
         stats_.slices[a] = positions.size();
         positions_[a] = std::move(positions);
     }
+}
+
+void SetStructure::CountSlicePositions(int threads) {
+    CHECK(!slicesBuilt_);
+    // PlaceSlicePositions' counts without its positions: the same floats per axis, sorted,
+    // counted where they change (0.0 and -0.0 are one slice there too).
+    size_t duplicates[3] = {0, 0, 0};
+    ParallelParts(3, std::min(3, std::max(1, threads)), [&](size_t b, size_t e, int) {
+        for (size_t a = b; a < e; ++a) {
+            std::vector<float> pos;
+            pos.reserve(2 * insertedIds_.size());
+            for (uint32_t id : insertedIds_) {
+                const Aabb& f = extents_[id];
+                pos.push_back(f.lo[a]);
+                if (f.hi[a] != f.lo[a]) pos.push_back(f.hi[a]);
+                const PrimRef& p = scene_.prims[id];
+                if ((options_.marking & kMarkSphere) && p.kind == PrimKind::kSphere) {
+                    pos.push_back(scene_.spheres[p.index].center[a]);
+                }
+            }
+            const size_t distinct = DistinctFloats(pos);
+            stats_.slices[a] = distinct;
+            duplicates[a] = pos.size() - distinct;
+        }
+    });
+    stats_.duplicatesRemoved = duplicates[0] + duplicates[1] + duplicates[2];
 }
 
 void SetStructure::BuildSlicesOver(const std::vector<uint32_t>& ids) {

@@ -166,6 +166,10 @@ public:
     // same floats), and the slice and duplicate counts, without the slices' contents. The
     // request scheme's units cut the extent faces by slice with these alone.
     void PlaceSlicePositions();
+    // Before BuildSlices: only the counts PlaceSlicePositions gives (slices per axis,
+    // duplicates), on up to three threads, keeping no positions: the statistics of a
+    // structure whose walk needs no slices.
+    void CountSlicePositions(int threads = 1);
 
     const Scene& GetScene() const { return scene_; }
     const SetOptions& Options() const { return options_; }

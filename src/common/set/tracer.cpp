@@ -15,9 +15,9 @@ SetTracer::SetTracer(const Scene& scene, const SetOptions& options)
     : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
     // The brick walk reads the extents' faces from the bricks: the slices' cells wait for the
     // first ray that needs the slice walk (from far outside the scene), which most renders
-    // never trace. Their positions are placed, for the statistics' slice counts.
+    // never trace. Their positions are counted, for the statistics.
     if (options.walk == SetWalk::kBricks) {
-        set_.PlaceSlicePositions();
+        set_.CountSlicePositions(options.buildThreads);
     } else {
         set_.BuildSlices();
     }
@@ -79,21 +79,43 @@ void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
     RebuildWalkIndexes();
 }
 
+BrickIndex SetTracer::BuildBricks(const std::vector<ExtentPiece>& pieces, BrickGrid grid) const {
+    const SetOptions& o = set_.Options();
+    BrickSizing sizing = grid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
+    switch (o.budget) {
+        case SetBudget::kFast:
+            break;
+        case SetBudget::kAuto:
+            // Large scenes: fine boxes of four times the faces list each face in fewer boxes,
+            // a third less memory at the same speed there (docs/results/bench-scale.md).
+            if (pieces.size() >= kLargeScenePieces) sizing.facesPerFineBox *= 4.0;
+            break;
+        case SetBudget::kBytes: {
+            const size_t rest = set_.Bytes() + locator_->Bytes() + marks_.Bytes();
+            const size_t budget = o.budgetBytes > rest ? size_t(o.budgetBytes - rest) : 0;
+            return BuildBrickIndexWithin(pieces, set_.Box(), set_.Scale(), sizing, budget,
+                                         o.buildThreads);
+        }
+    }
+    return BuildBrickIndex(pieces, set_.Box(), set_.Scale(), sizing, o.buildThreads);
+}
+
 void SetTracer::RebuildWalkIndexes(BrickGrid forcedGrid) {
     const std::vector<ExtentPiece> pieces = BuildMarksAndLocator();
     if (set_.Options().walk != SetWalk::kBricks) return;
     const BrickGrid grid = forcedGrid != BrickGrid::kAuto ? forcedGrid : set_.Options().brickGrid;
     chosenGrid_ = grid == BrickGrid::kFine ? BrickGrid::kFine : BrickGrid::kCoarse;
-    bricks_ = BuildBrickIndex(pieces, set_.Box(), set_.Scale(),
-                              chosenGrid_ == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse);
-    if (grid == BrickGrid::kAuto && !pieces.empty()) {
+    bricks_ = BuildBricks(pieces, chosenGrid_);
+    // Above kAutoSamplePieces the fine grid is not tried: building both would double the
+    // build of the scenes where it weighs most (--brick-grid fine still forces it).
+    if (grid == BrickGrid::kAuto && !pieces.empty() && pieces.size() < kAutoSamplePieces) {
         // Both grids are exact; which is faster depends on how the scene's detail is spread,
         // so trace a sample through each and keep the fine grid only when the estimate says it
         // is clearly cheaper (the estimate counts steps and face reads, not the fine grid's
         // larger memory, which costs tetra some 5% at an equal count).
         const double coarseCost = SampleBrickCost(pieces);
         BrickIndex coarse = std::move(bricks_);
-        bricks_ = BuildBrickIndex(pieces, set_.Box(), set_.Scale(), kBrickSizingFine);
+        bricks_ = BuildBricks(pieces, BrickGrid::kFine);
         if (PrefersFineGrid(coarseCost, SampleBrickCost(pieces))) {
             chosenGrid_ = BrickGrid::kFine;
         } else {

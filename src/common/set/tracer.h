@@ -65,7 +65,14 @@ public:
         return fineCost < 0.85 * coarseCost;
     }
 
+    // Scenes of this many extent pieces or more are large: --set-budget auto gives them
+    // coarser bricks, and --brick-grid auto does not try the fine grid on them.
+    static constexpr size_t kLargeScenePieces = 50000;
+    static constexpr size_t kAutoSamplePieces = 300000;
+
 private:
+    // The bricks on `grid` (kCoarse or kFine), sized as --set-budget says.
+    BrickIndex BuildBricks(const std::vector<ExtentPiece>& pieces, BrickGrid grid) const;
     // forcedGrid: kCoarse or kFine to build that grid only (kAuto: as the options say).
     void RebuildWalkIndexes(BrickGrid forcedGrid = BrickGrid::kAuto);
     // The marks and the Initial_List's locator, from the structure's extents.

@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "support/random_scenes.h"
+#include "common/accel/classical.h"
 #include "common/set/tracer.h"
+#include "support/set_test_rays.h"
 
 namespace setmpi {
 namespace {
@@ -140,6 +143,92 @@ TEST(SetBricks, FineGridsCoverTheirCoarseBoxes) {
                 }
             }
         }
+    }
+}
+
+// The same index for any number of threads, byte for byte (each thread's part of the faces
+// lands in each list after the part before it, then every list is sorted).
+TEST(SetBricks, ThreadsBuildTheSameIndex) {
+    RandomSceneOptions so;
+    so.nPrims = 6000;  // 36,000 faces: enough for three parts
+    so.seed = 41;
+    so.layout = Layout::kClustered;
+    so.axisAlignedFraction = 0.3;
+    const Scene scene = RandomScene(so);
+    const SetStructure set(scene, SetOptions{}, SetStructure::DeferSlices{});
+    const std::vector<ExtentPiece> pieces = ExtentPieces(set, false);
+    const BrickIndex one = BuildBrickIndex(pieces, set.Box(), set.Scale(), kBrickSizingCoarse, 1);
+    const BrickIndex listed = BuildBrickIndex(ExtentFaces(pieces), set.Box(), set.Scale(),
+                                              kBrickSizingCoarse, 1);
+    for (int threads : {2, 3}) {
+        const BrickIndex many =
+            BuildBrickIndex(pieces, set.Box(), set.Scale(), kBrickSizingCoarse, threads);
+        ASSERT_EQ(many.start, one.start) << threads;
+        ASSERT_EQ(many.blocks.size(), one.blocks.size()) << threads;
+        EXPECT_EQ(std::memcmp(many.blocks.data(), one.blocks.data(),
+                              one.blocks.size() * sizeof(FaceBlock)), 0) << threads;
+        EXPECT_EQ(many.nRecords, one.nRecords);
+    }
+    // The faces made first (ExtentFaces) or read off the pieces: the same index.
+    ASSERT_EQ(listed.start, one.start);
+    EXPECT_EQ(std::memcmp(listed.blocks.data(), one.blocks.data(),
+                          one.blocks.size() * sizeof(FaceBlock)), 0);
+}
+
+// A budget: the faces per fine box doubled until the index fits, each step lighter; the
+// smallest index when none fits; and every index still lists each face near itself.
+TEST(SetBricks, BudgetPicksTheFastestThatFits) {
+    RandomSceneOptions so;
+    so.nPrims = 3000;
+    so.seed = 43;
+    const Scene scene = RandomScene(so);
+    const SetStructure set(scene, SetOptions{}, SetStructure::DeferSlices{});
+    const std::vector<ExtentPiece> pieces = ExtentPieces(set, false);
+    std::vector<size_t> bytes;
+    for (double fpb = kBrickSizingCoarse.facesPerFineBox; fpb <= kMaxFacesPerFineBox; fpb *= 2) {
+        BrickSizing s = kBrickSizingCoarse;
+        s.facesPerFineBox = fpb;
+        const BrickIndex b = BuildBrickIndex(pieces, set.Box(), set.Scale(), s);
+        EXPECT_EQ(b.facesPerFineBox, float(fpb));
+        bytes.push_back(b.Bytes());
+    }
+    ASSERT_GE(bytes.size(), 3u);
+    for (size_t i = 1; i < bytes.size(); ++i) EXPECT_LT(bytes[i], bytes[i - 1]) << i;
+    // Just room for the third: the first two are over, the third fits.
+    const BrickIndex third = BuildBrickIndexWithin(pieces, set.Box(), set.Scale(),
+                                                   kBrickSizingCoarse, bytes[2], 2);
+    EXPECT_EQ(third.facesPerFineBox, float(4 * kBrickSizingCoarse.facesPerFineBox));
+    EXPECT_EQ(third.Bytes(), bytes[2]);
+    const BrickIndex none = BuildBrickIndexWithin(pieces, set.Box(), set.Scale(),
+                                                  kBrickSizingCoarse, 1, 1);
+    EXPECT_EQ(none.facesPerFineBox, float(kMaxFacesPerFineBox));
+    const BrickIndex all = BuildBrickIndexWithin(pieces, set.Box(), set.Scale(),
+                                                 kBrickSizingCoarse, bytes[0], 1);
+    EXPECT_EQ(all.facesPerFineBox, float(kBrickSizingCoarse.facesPerFineBox));
+}
+
+// Coarser bricks (a budget, or a large scene under auto) walk to brute force's hits.
+TEST(SetBricks, EveryBudgetTracesExactly) {
+    RandomSceneOptions so;
+    so.nPrims = 1500;
+    so.seed = 47;
+    so.layout = Layout::kClustered;
+    const Scene scene = RandomScene(so);
+    const Classical brute(scene);
+    for (uint64_t budget : {uint64_t(1), uint64_t(1) << 40}) {
+        SetOptions o;
+        o.budget = SetBudget::kBytes;
+        o.budgetBytes = budget;
+        const SetTracer tracer(scene, o);
+        EXPECT_EQ(tracer.Bricks().facesPerFineBox,
+                  float(budget == 1 ? kMaxFacesPerFineBox : kBrickSizingCoarse.facesPerFineBox));
+        TraceContext a(scene.NumPrims()), b(scene.NumPrims());
+        size_t differ = 0;
+        for (const Ray& ray : testutil::MixedRays(scene, 4000, 5)) {
+            const Hit h = tracer.Intersect(ray, a), r = brute.Intersect(ray, b);
+            differ += h.primId != r.primId || h.t != r.t;
+        }
+        EXPECT_EQ(differ, 0u) << budget;
     }
 }
 

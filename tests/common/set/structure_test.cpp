@@ -509,6 +509,33 @@ TEST(SetStructurePositionsOnly, EqualTheFullBuildsPositions) {
     }
 }
 
+TEST(SetStructureCountsOnly, EqualTheFullBuildsCounts) {
+    uint64_t seed = 950;
+    for (const KindWeights& kinds : {KindWeights{}, KindWeights::Only(PrimKind::kSphere)}) {
+        for (size_t n : {1, 40, 300}) {
+            const Scene scene = InvariantScene(n, ++seed, kinds, Layout::kClustered, 0.3);
+            for (uint8_t marking : {uint8_t(0), uint8_t(kMarkSphere)}) {
+                for (int threads : {1, 2, 3}) {
+                    SetOptions o;
+                    o.marking = marking;
+                    const SetStructure full(scene, o);
+                    SetStructure counted(scene, o, SetStructure::DeferSlices{});
+                    counted.CountSlicePositions(threads);
+                    const std::string what = "seed " + std::to_string(seed) + " marking " +
+                                             std::to_string(marking) + " threads " +
+                                             std::to_string(threads);
+                    for (int a = 0; a < 3; ++a) {
+                        EXPECT_EQ(counted.Stats().slices[a], full.Stats().slices[a]) << what;
+                        EXPECT_TRUE(counted.Positions(a).empty()) << what;  // none kept
+                    }
+                    EXPECT_EQ(counted.Stats().duplicatesRemoved, full.Stats().duplicatesRemoved)
+                        << what;
+                }
+            }
+        }
+    }
+}
+
 TEST(SetStructureInvariants, FarAndSmallScenes) {
     // Through BuildScene's rebasing: at 1e5, and scaled by 1e-3.
     for (const auto& [centre, extent] : {std::pair{DVec3(1e5, -1e5, 5e4), 10.0},
