@@ -830,10 +830,13 @@ size_t EstimateSetBytes(const Scene& scene, const SetOptions& options) {
     const size_t faces = 6 * n;
     const size_t perSlice = sizeof(Slice) + (cellsPerSlice + 1) * sizeof(uint32_t);
     const size_t perFace = sizeof(SliceEntry) + 5 * std::min<size_t>(cellsPerSlice, 64);
-    // The brick walk's records (a face in a few boxes) and grids, and
-    // the Initial_List bins (at most 2^21).
-    const size_t bricks = options.walk == SetWalk::kBricks ? n * 1024 : 0;
-    return faces * (perSlice + perFace) + bricks + 3 * (size_t(1) << 20) * sizeof(uint32_t) +
+    // The brick walk builds no slices (until a ray from far outside needs them, which the
+    // guard does not foresee): its records (a face in a few boxes, measured 300-650 bytes a
+    // primitive on the SPD scenes, meshes and terrains) and grids, twice over for safety.
+    const size_t slices = options.walk == SetWalk::kBricks ? 0 : faces * (perSlice + perFace);
+    const size_t bricks = options.walk == SetWalk::kBricks ? n * 1280 : 0;
+    // The extents and the Initial_List bins (at most 2^21).
+    return slices + bricks + n * sizeof(Aabb) + 3 * (size_t(1) << 20) * sizeof(uint32_t) +
            (size_t(1) << 21) * sizeof(uint32_t);
 }
 
