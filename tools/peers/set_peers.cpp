@@ -190,29 +190,38 @@ struct UserContext {
     const IdMap* map = nullptr;
 };
 
-// Our IntersectPrimitive on Embree's ray; equal t goes to the lower id, as in Closer().
+// Our IntersectPrimitive on Embree's rays (one, or each valid lane of a packet from
+// rtcIntersect16); equal t goes to the lower id, as in Closer().
 void UserIntersect(const RTCIntersectFunctionNArguments* args) {
-    if (args->N != 1 || args->valid[0] != -1) return;
     const GeomData& g = *static_cast<const GeomData*>(args->geometryUserPtr);
-    RTCRayHit& rh = *reinterpret_cast<RTCRayHit*>(args->rayhit);
     const uint32_t id = g.ids[args->primID];
-    Ray ray;
-    ray.origin = Vec3(rh.ray.org_x, rh.ray.org_y, rh.ray.org_z);
-    ray.dir = Vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
-    ray.t = Interval{rh.ray.tnear, rh.ray.tfar};
-    float t;
-    if (!IntersectPrimitive(*g.scene, id, ray, t)) return;
-    if (t == rh.ray.tfar && rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-        const auto* ctx = reinterpret_cast<const UserContext*>(args->context);
-        if (ctx->map->Id(rh.hit.geomID, rh.hit.primID) < int32_t(id)) return;
+    const unsigned n = args->N;
+    RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, n);
+    RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
+    for (unsigned k = 0; k < n; ++k) {
+        if (args->valid[k] != -1) continue;
+        Ray ray;
+        ray.origin = Vec3(RTCRayN_org_x(rays, n, k), RTCRayN_org_y(rays, n, k),
+                          RTCRayN_org_z(rays, n, k));
+        ray.dir = Vec3(RTCRayN_dir_x(rays, n, k), RTCRayN_dir_y(rays, n, k),
+                       RTCRayN_dir_z(rays, n, k));
+        const float tfar = RTCRayN_tfar(rays, n, k);
+        ray.t = Interval{RTCRayN_tnear(rays, n, k), tfar};
+        float t;
+        if (!IntersectPrimitive(*g.scene, id, ray, t)) continue;
+        const unsigned hitGeom = RTCHitN_geomID(hits, n, k);
+        if (t == tfar && hitGeom != RTC_INVALID_GEOMETRY_ID) {
+            const auto* ctx = reinterpret_cast<const UserContext*>(args->context);
+            if (ctx->map->Id(hitGeom, RTCHitN_primID(hits, n, k)) < int32_t(id)) continue;
+        }
+        RTCRayN_tfar(rays, n, k) = t;
+        RTCHitN_geomID(hits, n, k) = args->geomID;
+        RTCHitN_primID(hits, n, k) = args->primID;
+        RTCHitN_u(hits, n, k) = RTCHitN_v(hits, n, k) = 0.0f;
+        RTCHitN_Ng_x(hits, n, k) = RTCHitN_Ng_y(hits, n, k) = 0.0f;
+        RTCHitN_Ng_z(hits, n, k) = 1.0f;
+        RTCHitN_instID(hits, n, k, 0) = args->context->instID[0];
     }
-    rh.ray.tfar = t;
-    rh.hit.geomID = args->geomID;
-    rh.hit.primID = args->primID;
-    rh.hit.u = rh.hit.v = 0.0f;
-    rh.hit.Ng_x = rh.hit.Ng_y = 0.0f;
-    rh.hit.Ng_z = 1.0f;
-    rh.hit.instID[0] = args->context->instID[0];
 }
 
 // An Embree scene built from ours; `allUser`: every primitive through IntersectPrimitive.
@@ -305,6 +314,39 @@ public:
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return Hit{};
         return Hit{rh.ray.tfar, map_.Id(rh.hit.geomID, rh.hit.primID)};
     }
+    // Up to 16 rays at once (rtcIntersect16; the lanes past n invalid).
+    void Intersect16(const Ray* rays, size_t n, Hit* out) const {
+        UserContext ctx;
+        rtcInitIntersectContext(&ctx.base);
+        ctx.map = &map_;
+        alignas(64) int valid[16];
+        alignas(64) RTCRayHit16 rh;
+        for (size_t k = 0; k < 16; ++k) {
+            const Ray& ray = rays[k < n ? k : 0];
+            valid[k] = k < n ? -1 : 0;
+            rh.ray.org_x[k] = ray.origin.x;
+            rh.ray.org_y[k] = ray.origin.y;
+            rh.ray.org_z[k] = ray.origin.z;
+            rh.ray.dir_x[k] = ray.dir.x;
+            rh.ray.dir_y[k] = ray.dir.y;
+            rh.ray.dir_z[k] = ray.dir.z;
+            rh.ray.tnear[k] = ray.t.min;
+            rh.ray.tfar[k] = ray.t.max;
+            rh.ray.time[k] = 0.0f;
+            rh.ray.mask[k] = ~0u;
+            rh.ray.id[k] = unsigned(k);
+            rh.ray.flags[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, rtc_, &ctx.base, &rh);
+        for (size_t k = 0; k < n; ++k) {
+            out[k] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID
+                         ? Hit{}
+                         : Hit{rh.ray.tfar[k], map_.Id(rh.hit.geomID[k], rh.hit.primID[k])};
+        }
+    }
     // Primitives by how Embree tests them: its triangle test, its sphere test, ours.
     const std::vector<size_t>& Counts() const { return counts_; }
 
@@ -355,6 +397,41 @@ void TraceAll(const std::vector<Ray>& rays, int width, int runs, double maxSecon
         r.traceSeconds.push_back(Since(t0));
         r.hits.nTraced = k;
         if (!r.complete) break;  // cut short: one run is all it gets
+    }
+}
+
+// The rays by tiles of 4 x 4 pixels (the renderer's packets), each tile's rays handed to
+// trace(rays, n, hits) at once.
+template <typename TileFn>
+void TraceTiles(const std::vector<Ray>& rays, int width, int runs, TileFn trace,
+                TracerResult& r) {
+    const int height = int(rays.size() / size_t(width));
+    r.hits.ids.assign(rays.size(), -1);
+    r.hits.t.assign(rays.size(), kInf);
+    for (int run = 0; run < runs; ++run) {
+        const auto t0 = Clock::now();
+        Ray tile[16];
+        Hit hits[16];
+        size_t at[16];
+        for (int j0 = 0; j0 < height; j0 += 4) {
+            for (int i0 = 0; i0 < width; i0 += 4) {
+                size_t n = 0;
+                for (int j = j0; j < std::min(height, j0 + 4); ++j) {
+                    for (int i = i0; i < std::min(width, i0 + 4); ++i) {
+                        at[n] = size_t(j) * size_t(width) + size_t(i);
+                        tile[n] = rays[at[n]];
+                        ++n;
+                    }
+                }
+                trace(tile, n, hits);
+                for (size_t q = 0; q < n; ++q) {
+                    r.hits.ids[at[q]] = hits[q].primId;
+                    r.hits.t[at[q]] = hits[q].Valid() ? hits[q].t : kInf;
+                }
+            }
+        }
+        r.traceSeconds.push_back(Since(t0));
+        r.hits.nTraced = rays.size();
     }
 }
 
@@ -450,8 +527,9 @@ int Run(int argc, char** argv) {
                 "centres, least of %d runs (brute force: %d run(s), cut after %.0f s)\n",
                 SET_VERSION, SET_GIT_COMMIT, SET_BUILD_TYPE, RTC_VERSION_STRING, po.width,
                 po.height, po.runs, po.bruteRuns, po.bruteSeconds);
-    std::printf("embree: build quality high, rtcIntersect1, device \"threads=1\", back-face "
-                "culling compiled %s\n", culling ? "in" : "out");
+    std::printf("embree: build quality high, rtcIntersect1 (embree16: rtcIntersect16 on tiles of 4 x 4 "
+                "pixels, as set-packets), device \"threads=1\", back-face culling compiled %s\n",
+                culling ? "in" : "out");
 
     std::ostringstream json;
     json << "{\"embree\":" << JsonString(RTC_VERSION_STRING) << ",\"width\":" << po.width
@@ -502,14 +580,40 @@ int Run(int argc, char** argv) {
                      [&](const Ray& ray) { return accel->Intersect(ray, ctx); }, r);
             results.push_back(std::move(r));
         };
+        // Like for like: single rays against rtcIntersect1, packets of 4 x 4 pixels against
+        // rtcIntersect16 over the same tiles.
+        auto runPackets = [&]() {
+            TracerResult e;
+            e.name = "embree16";
+            const auto t0 = Clock::now();
+            EmbreeScene es(device, scene, false);
+            e.buildSeconds = Since(t0);
+            TraceTiles(rays, po.width, po.runs,
+                       [&](const Ray* r, size_t n, Hit* h) { es.Intersect16(r, n, h); }, e);
+            results.push_back(std::move(e));
+            TracerResult p;
+            p.name = "set-packets";
+            AccelSettings o;
+            StructureFacts facts;
+            const auto t1 = Clock::now();
+            const std::unique_ptr<Accelerator> accel = MakeAccelerator(scene, o, facts);
+            p.buildSeconds = Since(t1);
+            TraceContext ctx(scene.NumPrims());
+            TraceTiles(rays, po.width, po.runs,
+                       [&](const Ray* r, size_t n, Hit* h) { accel->IntersectMany(r, n, ctx, h); },
+                       p);
+            results.push_back(std::move(p));
+        };
         runEmbree("embree", false);
         if (po.embreeUser) runEmbree("embree-user", true);
         runOurs("set", AccelKind::kSet, po.runs, kInf);
+        const size_t setIndex = results.size() - 1;
+        runPackets();
         runOurs("octree", AccelKind::kOctree, po.runs, kInf);
         if (po.brute) runOurs("brute", AccelKind::kClassical, po.bruteRuns, po.bruteSeconds);
 
         const TracerResult* brute = po.brute ? &results.back() : nullptr;
-        const TracerResult& set = results[po.embreeUser ? 2 : 1];
+        const TracerResult& set = results[setIndex];
         const TracerResult& embree = results[0];
         size_t hits = 0;
         for (int32_t id : set.hits.ids) hits += id >= 0;
