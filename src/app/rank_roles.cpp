@@ -12,9 +12,10 @@ RankRoles MakeRankRoles(Router& router, const RankLayout& layout, const Options&
     const unsigned roles = layout.roles[size_t(rank)];
     if (roles & kRoleAu) {
         const int unit = layout.auIndex[size_t(rank)];
-        const BrickSizing sizing = options.accel.set.brickGrid == BrickGrid::kFine
-                                       ? kBrickSizingFine
-                                       : kBrickSizingCoarse;
+        // As the one process sizes its bricks (a byte budget aside: node memory rules here).
+        const BrickSizing sizing = SizingFor(
+            options.accel.set, parts.pieces.size(),
+            options.accel.set.brickGrid == BrickGrid::kFine ? BrickGrid::kFine : BrickGrid::kCoarse);
         SliceCounter counter;
         if (options.dist.hotSlices > 0) {
             counter = SliceCounter(parts.facesPerAu[size_t(unit)], parts.positions, parts.storage);

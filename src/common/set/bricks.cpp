@@ -72,23 +72,6 @@ void ForEachBox(const BoxGrid& g, const Vec3& lo, const Vec3& hi, F&& f) {
 
 }  // namespace
 
-std::vector<BrickFace> ExtentFaces(const std::vector<ExtentPiece>& pieces) {
-    std::vector<BrickFace> faces;
-    faces.reserve(6 * pieces.size());
-    for (const ExtentPiece& piece : pieces) {
-        const Aabb& x = piece.box;
-        for (int a = 0; a < 3; ++a) {
-            const int u = AxisU(a), v = AxisV(a);
-            for (int upper = 0; upper < 2; ++upper) {
-                const float pos = upper ? x.hi[a] : x.lo[a];
-                faces.push_back(BrickFace{FaceRecord{pos, x.lo[u], x.hi[u], x.lo[v], x.hi[v], piece.id},
-                                          uint32_t(2 * a + upper)});
-            }
-        }
-    }
-    return faces;
-}
-
 namespace {
 
 // The faces the bricks list, by index: BuildBrickIndex reads them in index order (in parts,
@@ -97,7 +80,7 @@ class PieceFaceSource {
 public:
     explicit PieceFaceSource(const std::vector<ExtentPiece>& pieces) : pieces_(pieces) {}
     size_t Size() const { return kFaceKinds * pieces_.size(); }
-    // ExtentFaces' i-th face.
+    // The i-th face: piece i / 6, kind i % 6 (kind = 2 * axis + (upper face ? 1 : 0)).
     BrickFace At(size_t i) const {
         const ExtentPiece& piece = pieces_[i / kFaceKinds];
         const uint32_t kind = uint32_t(i % kFaceKinds);
@@ -316,6 +299,22 @@ BrickIndex Build(const Source& src, const Aabb& box, float scale, const BrickSiz
 }
 
 }  // namespace
+
+BrickSizing SizingFor(const SetOptions& options, size_t nPieces, BrickGrid grid) {
+    BrickSizing sizing = grid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
+    if (options.budget == SetBudget::kAuto && nPieces >= kLargeScenePieces) {
+        sizing.facesPerFineBox *= 4.0;
+    }
+    return sizing;
+}
+
+std::vector<BrickFace> ExtentFaces(const std::vector<ExtentPiece>& pieces) {
+    const PieceFaceSource src(pieces);
+    std::vector<BrickFace> faces;
+    faces.reserve(src.Size());
+    for (size_t i = 0; i < src.Size(); ++i) faces.push_back(src.At(i));
+    return faces;
+}
 
 BrickIndex BuildBrickIndex(const std::vector<ExtentPiece>& pieces, const Aabb& box, float scale,
                            const BrickSizing& sizing, int threads) {

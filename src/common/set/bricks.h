@@ -103,6 +103,13 @@ struct BrickSizing {
 // concentrated in a small part of the box (tree: 1.5x faster with it, the others 5-10% slower).
 constexpr BrickSizing kBrickSizingCoarse{256.0, 6.0, 16};
 constexpr BrickSizing kBrickSizingFine{64.0, 6.0, 32};
+// Scenes of this many extent pieces or more are large: --set-budget auto gives their bricks
+// fine boxes of four times the faces (each face in fewer boxes: a quarter to a third less
+// memory, as fast there; docs/results/bench-scale.md).
+constexpr size_t kLargeScenePieces = 50000;
+// The sizing of `grid` (kCoarse or kFine) over nPieces pieces, as --set-budget says; with a
+// byte budget the start of BuildBrickIndexWithin's search. The one process and the AUs alike.
+BrickSizing SizingFor(const SetOptions& options, size_t nPieces, BrickGrid grid);
 // The margin relative to the scene size.
 constexpr float kBrickMarginRel = 2e-4f;
 

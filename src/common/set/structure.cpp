@@ -183,6 +183,17 @@ size_t DistinctFloats(const std::vector<float>& v) {
 
 }  // namespace
 
+template <typename F>
+void SetStructure::ForEachSlicePosition(uint32_t id, int a, F&& f) const {
+    const Aabb& x = extents_[id];
+    f(x.lo[a], uint8_t(0));
+    if (x.hi[a] != x.lo[a]) f(x.hi[a], uint8_t(0));
+    const PrimRef& p = scene_.prims[id];
+    if ((options_.marking & kMarkSphere) && p.kind == PrimKind::kSphere) {
+        f(scene_.spheres[p.index].center[a], kEntryCentral);
+    }
+}
+
 SetStructure::SetStructure(const Scene& scene, const SetOptions& options)
     : SetStructure(scene, options, AllNonDegenerate(scene)) {}
 
@@ -226,13 +237,7 @@ void SetStructure::CountSlicePositions(int threads) {
             std::vector<float> pos;
             pos.reserve(2 * insertedIds_.size());
             for (uint32_t id : insertedIds_) {
-                const Aabb& f = extents_[id];
-                pos.push_back(f.lo[a]);
-                if (f.hi[a] != f.lo[a]) pos.push_back(f.hi[a]);
-                const PrimRef& p = scene_.prims[id];
-                if ((options_.marking & kMarkSphere) && p.kind == PrimKind::kSphere) {
-                    pos.push_back(scene_.spheres[p.index].center[a]);
-                }
+                ForEachSlicePosition(id, int(a), [&](float position, uint8_t) { pos.push_back(position); });
             }
             const size_t distinct = DistinctFloats(pos);
             stats_.slices[a] = distinct;
@@ -305,7 +310,6 @@ Aabb SetStructure::InflateBox(const Aabb& raw) const {
 void SetStructure::AddPrimitiveEntries(uint32_t id,
                                        std::vector<std::pair<float, SliceEntry>> perAxis[3]) {
     const Aabb& f = extents_[id];
-    // Cubical extent (5.4.2): the six faces of the box, each on the slice at its coordinate.
     for (int a = 0; a < 3; ++a) {
         const int u = AxisU(a), v = AxisV(a);
         SliceEntry e;
@@ -314,15 +318,10 @@ void SetStructure::AddPrimitiveEntries(uint32_t id,
         e.u1 = f.hi[u];
         e.v0 = f.lo[v];
         e.v1 = f.hi[v];
-        perAxis[a].emplace_back(f.lo[a], e);
-        if (f.hi[a] != f.lo[a]) perAxis[a].emplace_back(f.hi[a], e);
-        // 6.2: a sphere's three central slices, through its centre.
-        const PrimRef& p = scene_.prims[id];
-        if ((options_.marking & kMarkSphere) && p.kind == PrimKind::kSphere) {
-            SliceEntry c = e;
-            c.marks = kEntryCentral;
-            perAxis[a].emplace_back(scene_.spheres[p.index].center[a], c);
-        }
+        ForEachSlicePosition(id, a, [&](float position, uint8_t marks) {
+            e.marks = marks;
+            perAxis[a].emplace_back(position, e);
+        });
     }
 }
 

@@ -210,6 +210,12 @@ private:
     // The slices of `ids` from an empty structure (the box and scale kept).
     void BuildSlicesOver(const std::vector<uint32_t>& ids);
     void AddPrimitiveEntries(uint32_t id, std::vector<std::pair<float, SliceEntry>> perAxis[3]);
+    // The slices primitive `id` has an entry on along axis a, as f(position, entry marks): its
+    // cubical extent's lower face and, where it differs, its upper face (5.4.2); with
+    // --marking sphere a sphere's central slice too (6.2, kEntryCentral).
+    // (Defined in structure.cpp, its only user.)
+    template <typename F>
+    void ForEachSlicePosition(uint32_t id, int a, F&& f) const;
     void BuildSliceCells(Slice& slice) const;
     void RebuildIndex();
     void BuildEmptySkips();

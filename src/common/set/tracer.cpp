@@ -81,21 +81,12 @@ void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
 
 BrickIndex SetTracer::BuildBricks(const std::vector<ExtentPiece>& pieces, BrickGrid grid) const {
     const SetOptions& o = set_.Options();
-    BrickSizing sizing = grid == BrickGrid::kFine ? kBrickSizingFine : kBrickSizingCoarse;
-    switch (o.budget) {
-        case SetBudget::kFast:
-            break;
-        case SetBudget::kAuto:
-            // Large scenes: fine boxes of four times the faces list each face in fewer boxes,
-            // a third less memory at the same speed there (docs/results/bench-scale.md).
-            if (pieces.size() >= kLargeScenePieces) sizing.facesPerFineBox *= 4.0;
-            break;
-        case SetBudget::kBytes: {
-            const size_t rest = set_.Bytes() + locator_->Bytes() + marks_.Bytes();
-            const size_t budget = o.budgetBytes > rest ? size_t(o.budgetBytes - rest) : 0;
-            return BuildBrickIndexWithin(pieces, set_.Box(), set_.Scale(), sizing, budget,
-                                         o.buildThreads);
-        }
+    const BrickSizing sizing = SizingFor(o, pieces.size(), grid);
+    if (o.budget == SetBudget::kBytes) {
+        const size_t rest = set_.Bytes() + locator_->Bytes() + marks_.Bytes();
+        const size_t budget = o.budgetBytes > rest ? size_t(o.budgetBytes - rest) : 0;
+        return BuildBrickIndexWithin(pieces, set_.Box(), set_.Scale(), sizing, budget,
+                                     o.buildThreads);
     }
     return BuildBrickIndex(pieces, set_.Box(), set_.Scale(), sizing, o.buildThreads);
 }

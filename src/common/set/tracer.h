@@ -65,9 +65,7 @@ public:
         return fineCost < 0.85 * coarseCost;
     }
 
-    // Scenes of this many extent pieces or more are large: --set-budget auto gives them
-    // coarser bricks, and --brick-grid auto does not try the fine grid on them.
-    static constexpr size_t kLargeScenePieces = 50000;
+    // --brick-grid auto does not try the fine grid on scenes of this many pieces or more.
     static constexpr size_t kAutoSamplePieces = 300000;
 
 private:

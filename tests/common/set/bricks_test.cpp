@@ -207,6 +207,21 @@ TEST(SetBricks, BudgetPicksTheFastestThatFits) {
     EXPECT_EQ(all.facesPerFineBox, float(kBrickSizingCoarse.facesPerFineBox));
 }
 
+// One rule for the one process and the AUs: auto quadruples the faces a fine box from
+// kLargeScenePieces on; fast never does; a byte budget starts its search from the base.
+TEST(SetBricks, SizingForFollowsTheBudget) {
+    SetOptions o;
+    const double base = kBrickSizingCoarse.facesPerFineBox;
+    EXPECT_EQ(SizingFor(o, kLargeScenePieces - 1, BrickGrid::kCoarse).facesPerFineBox, base);
+    EXPECT_EQ(SizingFor(o, kLargeScenePieces, BrickGrid::kCoarse).facesPerFineBox, 4 * base);
+    EXPECT_EQ(SizingFor(o, kLargeScenePieces, BrickGrid::kFine).facesPerCoarseBox,
+              kBrickSizingFine.facesPerCoarseBox);
+    o.budget = SetBudget::kFast;
+    EXPECT_EQ(SizingFor(o, 10 * kLargeScenePieces, BrickGrid::kCoarse).facesPerFineBox, base);
+    o.budget = SetBudget::kBytes;
+    EXPECT_EQ(SizingFor(o, 10 * kLargeScenePieces, BrickGrid::kCoarse).facesPerFineBox, base);
+}
+
 // Coarser bricks (a budget, or a large scene under auto) walk to brute force's hits.
 TEST(SetBricks, EveryBudgetTracesExactly) {
     RandomSceneOptions so;
