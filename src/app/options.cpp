@@ -182,8 +182,9 @@ const std::vector<OptionSpec>& Specs() {
         {"--set-budget", "auto|fast|SIZE", "auto",
          "SET brick walk: the memory its index may take; fast: the fastest bricks whatever "
          "they weigh; SIZE (e.g. 300M): the fastest that keep the whole structure within "
-         "SIZE (else the smallest there are); auto: fast below 50,000 primitives, bricks of "
-         "four times the faces above (a third less memory, as fast there)",
+         "SIZE (else the smallest there are); auto: fast below 50,000 primitives, from there "
+         "bricks of four times the faces (as fast there), or more where needed to keep "
+         "within 300 bytes a primitive",
          [](Options& o, auto& n, auto& v) {
              if (v == "auto") o.accel.set.budget = SetBudget::kAuto;
              else if (v == "fast") o.accel.set.budget = SetBudget::kFast;

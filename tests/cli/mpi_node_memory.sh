@@ -28,7 +28,7 @@ expect_stderr "rank 1" "1K node: names the AU"
 [[ ! -e x.exr ]] && pass "1K node: no image" || fail "1K node: an image was left"
 
 # Large enough for the AUs' shares, too small for the bricks: the PUs cache boxes and evict.
-limit=$(( au + au / 4 ))
+limit=$(( au + au / 16 ))  # the cache of the request scheme needs some 15% over the shares
 if ((limit < kept)); then
     # Not quiet: the host says at the start what the limit changes.
     expect_exit 0 "node of $limit bytes" -- mpirun_cmd -np 8 "$SET_MPI" "$scene" --spd --res 48x48 \

@@ -35,9 +35,7 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const AccelSett
                            {"set_brick_records", set->BrickRecords()},
                            {"set_brick_grid_fine", set->ChosenBrickGrid() == BrickGrid::kFine},
                            {"set_brick_faces_per_box", uint64_t(set->Bricks().facesPerFineBox)},
-                           {"set_budget_bytes", settings.set.budget == SetBudget::kBytes
-                                                    ? settings.set.budgetBytes
-                                                    : 0}};
+                           {"set_budget_bytes", set->BudgetBytes()}};
             return set;
         }
     }

@@ -11,7 +11,10 @@
 // coarse box, located in that box's fine grid; each box's t-range starts where the last one
 // ended, so they tile [tFrom, ...) without gaps), and in each box reads every face of the
 // kinds the ray can enter through whose crossing t lies in the box's closed t-range (a block
-// of four at a time, which tests each record as reading it alone would). The crossing t of
+// of four at a time, which tests each record as reading it alone would; the rectangle tested
+// is the face's rounded outward on its coarse box's frame, FaceBlock, which holds the face's
+// within the frame, and the points a ray reads a box's lists at lie inside that frame). The
+// crossing t of
 // O's face lies in some box's range; at that t the ray is in that box up to the rounding of
 // the boundary times, of a fine grid's outer boundary against its coarse box's side, and of
 // locating the entry point in a fine grid, and the face lies within the point tolerance of
@@ -68,6 +71,21 @@ struct FaceLanes {
 };
 constexpr uint8_t kLaneCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
+// Where the rectangles of the current coarse box's blocks of one kind are measured from
+// (FaceBlock, QuantAxis): their u and v frames, in all four lanes.
+struct KindFrame {
+#if defined(__SSE2__)
+    __m128 ulo, ustep, vlo, vstep;
+    void Set(const QuantAxis& u, const QuantAxis& v) {
+        ulo = _mm_set1_ps(u.lo), ustep = _mm_set1_ps(u.step);
+        vlo = _mm_set1_ps(v.lo), vstep = _mm_set1_ps(v.step);
+    }
+#else
+    QuantAxis u, v;
+    void Set(const QuantAxis& qu, const QuantAxis& qv) { u = qu, v = qv; }
+#endif
+};
+
 // What reading a block needs beyond the kind: the box's range of t and the tolerance's
 // terms, broadcast to all four lanes once (per ray, per box, or when a visit lowers the
 // limit) rather than once a block.
@@ -88,8 +106,8 @@ struct BlockRange {
 #endif
 };
 
-inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const BlockRange& r,
-                          FaceLanes& out) {
+inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const KindFrame& q,
+                          const BlockRange& r, FaceLanes& out) {
 #if defined(__SSE2__)
     const __m128 pos = _mm_load_ps(b.pos);
     const __m128 t = _mm_mul_ps(_mm_sub_ps(pos, k.oa), k.inva);
@@ -108,13 +126,23 @@ inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const BlockRang
     // frame.Tolerance(t), in its order of operations.
     const __m128 e =
         _mm_mul_ps(_mm_set1_ps(kPointRel), _mm_add_ps(_mm_add_ps(r.oMag, absT), r.scale));
+    // The rectangles: lo + q * step (QuantAxis::Value), u0 and u1 from one load, v0 and v1
+    // from the next.
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i qu = _mm_load_si128(reinterpret_cast<const __m128i*>(b.u0));
+    const __m128i qv = _mm_load_si128(reinterpret_cast<const __m128i*>(b.v0));
+    auto value = [](__m128i q, __m128 lo, __m128 step) {
+        return _mm_add_ps(lo, _mm_mul_ps(_mm_cvtepi32_ps(q), step));
+    };
+    const __m128 u0 = value(_mm_unpacklo_epi16(qu, zero), q.ulo, q.ustep);
+    const __m128 u1 = value(_mm_unpackhi_epi16(qu, zero), q.ulo, q.ustep);
+    const __m128 v0 = value(_mm_unpacklo_epi16(qv, zero), q.vlo, q.vstep);
+    const __m128 v1 = value(_mm_unpackhi_epi16(qv, zero), q.vlo, q.vstep);
     // "not less than" and "not greater than", as the one-by-one reading rejects a face only
     // when a comparison says it is off the face.
     const __m128 on = _mm_and_ps(
-        _mm_and_ps(_mm_cmpnlt_ps(_mm_add_ps(pu, e), _mm_load_ps(b.u0)),
-                   _mm_cmpngt_ps(_mm_sub_ps(pu, e), _mm_load_ps(b.u1))),
-        _mm_and_ps(_mm_cmpnlt_ps(_mm_add_ps(pv, e), _mm_load_ps(b.v0)),
-                   _mm_cmpngt_ps(_mm_sub_ps(pv, e), _mm_load_ps(b.v1))));
+        _mm_and_ps(_mm_cmpnlt_ps(_mm_add_ps(pu, e), u0), _mm_cmpngt_ps(_mm_sub_ps(pu, e), u1)),
+        _mm_and_ps(_mm_cmpnlt_ps(_mm_add_ps(pv, e), v0), _mm_cmpngt_ps(_mm_sub_ps(pv, e), v1)));
     out.onFace = uint32_t(_mm_movemask_ps(on));
 #else
     out.inRange = out.onFace = 0;
@@ -124,7 +152,8 @@ inline void ReadFaceBlock(const FaceBlock& b, const KindRead& k, const BlockRang
         if (b.Real(l) && !(t < r.tEnter) && !(t > r.tLim)) out.inRange |= 1u << l;
         const float pu = k.ou + t * k.du, pv = k.ov + t * k.dv;
         const float e = r.frame->Tolerance(t);
-        if (!(pu + e < b.u0[l] || pu - e > b.u1[l] || pv + e < b.v0[l] || pv - e > b.v1[l])) {
+        if (!(pu + e < q.u.Value(b.u0[l]) || pu - e > q.u.Value(b.u1[l]) ||
+              pv + e < q.v.Value(b.v0[l]) || pv - e > q.v.Value(b.v1[l]))) {
             out.onFace |= 1u << l;
         }
     }
@@ -185,6 +214,7 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
     const BrickIndex::Fine* fine = nullptr;
     int32_t fineBox = 0;        // the current box's index in its fine grid
     int32_t fineStride[3] = {1, 1, 1};
+    KindFrame frames[3];  // per kind read, the current coarse box's rectangle frames
     // Enters the fine grid of the current coarse box at the ray's point at t, having crossed
     // into it along axis `entered` (-1 at the start). Along that axis the point lies on the
     // side it came through, up to the rounding of the boundary time, so its fine box is the
@@ -199,6 +229,9 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
         const BoxGrid* last = fine != nullptr ? &fine->grid : nullptr;
         const uint32_t c[3] = {uint32_t(ci[0]), uint32_t(ci[1]), uint32_t(ci[2])};
         fine = &bricks.fine[cg.Index(c)];
+        for (int q = 0; q < nKinds; ++q) {
+            frames[q].Set(fine->quant[AxisU(reads[q].a)], fine->quant[AxisV(reads[q].a)]);
+        }
         const BoxGrid& g = fine->grid;
         fineStride[1] = int32_t(g.n[0]);
         fineStride[2] = int32_t(g.n[0] * g.n[1]);
@@ -265,7 +298,7 @@ bool WalkBoxes(const BrickIndex& layout, const Contents& contents, const SetRayF
             range.SetLim(tLim);
             for (; b != end; ++b) {
                 FaceLanes lanes;
-                ReadFaceBlock(*b, k, range, lanes);
+                ReadFaceBlock(*b, k, frames[q], range, lanes);
                 uint32_t pending = lanes.inRange;  // crossed within the box's range, by lane
                 while (pending != 0) {
                     const uint32_t crossed = pending & lanes.onFace;

@@ -106,12 +106,33 @@ private:
 
 // The order of a list: lower faces are read by rays moving up their axis (ascending pos),
 // upper faces by rays moving down (descending pos); ties by id.
-bool ListOrder(bool upper, const FaceRecord& p, const FaceRecord& q) {
+// One lane of a block as written (its rectangle quantized).
+struct Lane {
+    float pos;
+    uint16_t u0, u1, v0, v1;
+    uint32_t primId;
+};
+
+template <typename R>
+bool ListOrder(bool upper, const R& p, const R& q) {
     if (p.pos != q.pos) return upper ? p.pos > q.pos : p.pos < q.pos;
     return p.primId < q.primId;
 }
 
-void SetLane(FaceBlock& b, int l, const FaceRecord& r) {
+// The record of a face of `kind` as a lane of a list of the coarse box `fine`.
+Lane Quantize(const FaceRecord& r, int kind, const BrickIndex::Fine& fine) {
+    const int a = kind / 2;
+    const QuantAxis& u = fine.quant[AxisU(a)];
+    const QuantAxis& v = fine.quant[AxisV(a)];
+    return Lane{r.pos, QuantizeLow(u, r.u0), QuantizeHigh(u, r.u1), QuantizeLow(v, r.v0),
+                QuantizeHigh(v, r.v1), r.primId};
+}
+
+Lane GetLane(const FaceBlock& b, int l) {
+    return Lane{b.pos[l], b.u0[l], b.u1[l], b.v0[l], b.v1[l], b.primId[l]};
+}
+
+void SetLane(FaceBlock& b, int l, const Lane& r) {
     b.pos[l] = r.pos;
     b.u0[l] = r.u0;
     b.u1[l] = r.u1;
@@ -122,12 +143,12 @@ void SetLane(FaceBlock& b, int l, const FaceRecord& r) {
 
 void SetPadding(FaceBlock& b, int l) {
     b.pos[l] = std::numeric_limits<float>::quiet_NaN();
-    b.u0[l] = b.v0[l] = kInf;
-    b.u1[l] = b.v1[l] = -kInf;
+    b.u0[l] = b.v0[l] = uint16_t(kQuantMax);
+    b.u1[l] = b.v1[l] = 0;
     b.primId[l] = UINT32_MAX;
 }
 
-// Calls f(list) for every list (fine box and kind) the face reaches.
+// Calls f(list) for every list (fine box and kind) the face reaches (as pass 3 of Fill does).
 template <typename F>
 void ForEachSlot(const BrickIndex& index, const Face& face, F&& f) {
     ForEachBox(index.coarse, face.lo, face.hi, [&](size_t c) {
@@ -199,6 +220,12 @@ BrickPlan Plan(const Source& src, const Aabb& box, float scale, const BrickSizin
                     SizeGrid(lo, ext, double(coarseCount[c]), sizing.facesPerFineBox,
                                sizing.maxFinePerSide);
                 index.fine[c].firstBox = uint32_t(nFine);
+                // The rays reading this box's lists stay within the walk's rounding (below a
+                // third of the margin) of it: twice the margin of slack is plenty.
+                for (int a = 0; a < 3; ++a) {
+                    index.fine[c].quant[a] =
+                        MakeQuantAxis(lo[a] - 2.0f * margin, lo[a] + ext[a] + 2.0f * margin);
+                }
                 nFine += index.fine[c].grid.NumBoxes();
             }
         }
@@ -255,9 +282,16 @@ BrickIndex Fill(const Source& src, BrickPlan plan, int threads) {
         std::vector<uint32_t>& fill = plan.partFill[size_t(t)];
         for (size_t f = b; f < e; ++f) {
             const BrickFace bf = src.At(f);
-            ForEachSlot(index, Reach(bf, margin), [&](size_t k) {
-                const uint32_t j = fill[k]++;
-                SetLane(index.blocks[index.start[k] + j / kBlockLanes], int(j % kBlockLanes), bf.record);
+            const Face face = Reach(bf, margin);
+            // Quantized once a coarse box (the frame is the coarse box's).
+            ForEachBox(index.coarse, face.lo, face.hi, [&](size_t c) {
+                const BrickIndex::Fine& fine = index.fine[c];
+                const Lane lane = Quantize(bf.record, int(bf.kind), fine);
+                ForEachBox(fine.grid, face.lo, face.hi, [&](size_t box) {
+                    const size_t k = kFaceKinds * (fine.firstBox + box) + size_t(face.kind);
+                    const uint32_t j = fill[k]++;
+                    SetLane(index.blocks[index.start[k] + j / kBlockLanes], int(j % kBlockLanes), lane);
+                });
             });
         }
     });
@@ -266,14 +300,14 @@ BrickIndex Fill(const Source& src, BrickPlan plan, int threads) {
     // Pass 4: each list sorted in the order the rays that read it cross its faces (a walk
     // stops at the first face beyond the box), and its last block padded.
     ParallelParts(nSlots, threads, [&](size_t b, size_t e, int) {
-        std::vector<FaceRecord> list;
+        std::vector<Lane> list;
         for (size_t k = b; k < e; ++k) {
             FaceBlock* blocks = index.blocks.data() + index.start[k];
             const uint32_t n = length[k];
             list.resize(n);
-            for (uint32_t j = 0; j < n; ++j) list[j] = blocks[j / kBlockLanes].Record(int(j % kBlockLanes));
+            for (uint32_t j = 0; j < n; ++j) list[j] = GetLane(blocks[j / kBlockLanes], int(j % kBlockLanes));
             const bool upper = (k % kFaceKinds) % 2 == 1;
-            std::sort(list.begin(), list.end(), [upper](const FaceRecord& p, const FaceRecord& q) {
+            std::sort(list.begin(), list.end(), [upper](const Lane& p, const Lane& q) {
                 return ListOrder(upper, p, q);
             });
             for (uint32_t j = 0; j < n; ++j) SetLane(blocks[j / kBlockLanes], int(j % kBlockLanes), list[j]);

@@ -39,6 +39,7 @@ struct BrickIndex {
     struct Fine {
         BoxGrid grid;          // over the coarse box
         uint32_t firstBox;     // its boxes' index in the fine numbering
+        QuantAxis quant[3];    // the frame its lists' rectangles are quantized on (FaceBlock)
     };
     std::vector<Fine> fine;          // per coarse box
     std::vector<uint32_t> start;     // kFaceKinds * fine boxes + 1 offsets into blocks
@@ -69,14 +70,26 @@ struct BrickIndex {
         return sizeof(*this) + fine.size() * sizeof(Fine) + NumStart() * sizeof(uint32_t) +
                NumBlocks() * sizeof(FaceBlock);
     }
-    // The records of list `slot` (kFaceKinds * fine box + kind), in order.
+    // The coarse box whose fine grid holds fine box `box`.
+    const Fine& FineOf(size_t box) const {
+        size_t lo = 0, hi = fine.size();  // fine[lo].firstBox <= box < fine[hi].firstBox
+        while (hi - lo > 1) {
+            const size_t mid = (lo + hi) / 2;
+            (fine[mid].firstBox <= box ? lo : hi) = mid;
+        }
+        return fine[lo];
+    }
+    // The records of list `slot` (kFaceKinds * fine box + kind), in order, with their
+    // rectangles as the walks test them (quantized outward).
     std::vector<FaceRecord> List(size_t slot) const {
         std::vector<FaceRecord> list;
         const uint32_t* st = StartData();
         const FaceBlock* bl = BlockData();
+        const Fine& f = FineOf(slot / kFaceKinds);
+        const int a = int(slot % kFaceKinds) / 2;
         for (uint32_t b = st[slot]; b < st[slot + 1]; ++b) {
             for (int l = 0; l < kBlockLanes; ++l) {
-                if (bl[b].Real(l)) list.push_back(bl[b].Record(l));
+                if (bl[b].Real(l)) list.push_back(bl[b].Record(l, f.quant[AxisU(a)], f.quant[AxisV(a)]));
             }
         }
         return list;
@@ -103,10 +116,13 @@ struct BrickSizing {
 // concentrated in a small part of the box (tree: 1.5x faster with it, the others 5-10% slower).
 constexpr BrickSizing kBrickSizingCoarse{256.0, 6.0, 16};
 constexpr BrickSizing kBrickSizingFine{64.0, 6.0, 32};
-// Scenes of this many extent pieces or more are large: --set-budget auto gives their bricks
+// On large scenes (kLargeScenePieces, set/extent_pieces.h) --set-budget auto gives the bricks
 // fine boxes of four times the faces (each face in fewer boxes: a quarter to a third less
 // memory, as fast there; docs/results/bench-scale.md).
-constexpr size_t kLargeScenePieces = 50000;
+// And on such scenes the one process's whole structure keeps within this many bytes a
+// primitive (BuildBrickIndexWithin from that sizing): spheres' cubical extents reach more
+// boxes than triangles' and take larger boxes to fit.
+constexpr uint64_t kAutoBytesPerPrim = 300;
 // The sizing of `grid` (kCoarse or kFine) over nPieces pieces, as --set-budget says; with a
 // byte budget the start of BuildBrickIndexWithin's search. The one process and the AUs alike.
 BrickSizing SizingFor(const SetOptions& options, size_t nPieces, BrickGrid grid);

@@ -9,7 +9,9 @@ ExtentLocator::ExtentLocator(std::vector<ExtentPiece> pieces, const Aabb& box)
     : pieces_(std::move(pieces)), box_(box) {
     // Bins of about the typical (median) extent's size, so a dense cluster in a wide box (a
     // sphereflake on a ground polygon) does not crowd a few bins; but at least as large as one
-    // bin per piece over the box, and at most kMaxBins in all (memory).
+    // bin per piece over the box, and at most kMaxBins in all, nor on large scenes more
+    // than kBinsPerPiece a piece (memory: small extents spread sparsely over a large box
+    // would take tens of bins each, at 4 bytes a bin).
     const size_t nObjects = pieces_.size();
     const Vec3 e = glm::max(box.Extent(), Vec3(1e-30f));
     const double volume = double(e.x) * e.y * e.z;
@@ -23,8 +25,11 @@ ExtentLocator::ExtentLocator(std::vector<ExtentPiece> pieces, const Aabb& box)
     if (!sizes.empty()) {
         std::nth_element(sizes.begin(), sizes.begin() + long(sizes.size() / 2), sizes.end());
         const double median = double(sizes[sizes.size() / 2]);
-        constexpr double kMaxBins = 1 << 21;
-        side = std::max(std::min(side, 2.0 * median), std::cbrt(volume / kMaxBins));
+        constexpr double kMaxBins = 1 << 21, kBinsPerPiece = 8;
+        const double maxBins = nObjects >= kLargeScenePieces
+                                   ? std::min(kMaxBins, kBinsPerPiece * double(nObjects))
+                                   : kMaxBins;
+        side = std::max(std::min(side, 2.0 * median), std::cbrt(volume / maxBins));
     }
     for (int a = 0; a < 3; ++a) {
         n_[a] = uint32_t(std::clamp(std::ceil(double(e[a]) / side), 1.0, 1024.0));

@@ -21,6 +21,7 @@ class ExtentLocator {
 public:
     // Over the given extent pieces (an object may have several).
     ExtentLocator(std::vector<ExtentPiece> pieces, const Aabb& box);
+    size_t NumPieces() const { return pieces_.size(); }
     // Calls f(id) for every object whose extent, grown by `tolerance`, contains p.
     template <typename F>
     void ForEachContaining(const Vec3& p, float tolerance, F&& f) const;

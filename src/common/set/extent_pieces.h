@@ -4,6 +4,7 @@
 // other.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -14,6 +15,10 @@ namespace setmpi {
 // One box of an object's extent: the whole cubical extent, or with the new marking one of the
 // pieces a planar primitive passes through. Every point of the object lies in one of its
 // pieces, and every float hit point of it too (the pieces are inflated like the extents).
+// Scenes of this many extent pieces or more are large: their indexes trade a little speed
+// for memory (the bricks' sizing, bricks.h; the Initial_List's bins, extent_locator.h).
+constexpr size_t kLargeScenePieces = 50000;
+
 struct ExtentPiece {
     uint32_t id = 0;
     Aabb box;

@@ -82,9 +82,10 @@ void SetTracer::Insert(const std::vector<uint32_t>& primIds) {
 BrickIndex SetTracer::BuildBricks(const std::vector<ExtentPiece>& pieces, BrickGrid grid) const {
     const SetOptions& o = set_.Options();
     const BrickSizing sizing = SizingFor(o, pieces.size(), grid);
-    if (o.budget == SetBudget::kBytes) {
+    const uint64_t whole = BudgetBytes();
+    if (whole > 0) {
         const size_t rest = set_.Bytes() + locator_->Bytes() + marks_.Bytes();
-        const size_t budget = o.budgetBytes > rest ? size_t(o.budgetBytes - rest) : 0;
+        const size_t budget = whole > rest ? size_t(whole - rest) : 0;
         return BuildBrickIndexWithin(pieces, set_.Box(), set_.Scale(), sizing, budget,
                                      o.buildThreads);
     }
@@ -154,6 +155,14 @@ double SetTracer::SampleBrickCost(const std::vector<ExtentPiece>& pieces) const 
     // docs/performance.md (balls and tree at both grids); the tests are the same for both.
     constexpr double kStepNs = 21.0, kReadNs = 2.6;
     return kStepNs * double(ctx.counters.steps) + kReadNs * double(ctx.counters.rejectedByFace);
+}
+
+uint64_t SetTracer::BudgetBytes() const {
+    const SetOptions& o = set_.Options();
+    if (o.budget == SetBudget::kBytes) return o.budgetBytes;
+    const bool large = o.budget == SetBudget::kAuto && o.walk == SetWalk::kBricks &&
+                       locator_ != nullptr && locator_->NumPieces() >= kLargeScenePieces;
+    return large ? kAutoBytesPerPrim * scene_.NumPrims() : 0;
 }
 
 size_t SetTracer::Bytes() const {

@@ -56,6 +56,9 @@ public:
     // Face records of the brick walk (0 with the slice walk).
     size_t BrickRecords() const { return bricks_.nRecords; }
     const BrickIndex& Bricks() const { return bricks_; }
+    // The bytes the whole structure was built to keep within (--set-budget SIZE, or auto on a
+    // scene of kLargeScenePieces pieces or more); 0: no bound.
+    uint64_t BudgetBytes() const;
     // Which grid the bricks use (BrickGrid::kAuto resolved).
     BrickGrid ChosenBrickGrid() const { return chosenGrid_; }
     // The estimated cost of these bricks on a fixed sample of rays (the same on every rank).

@@ -222,6 +222,29 @@ TEST(SetBricks, SizingForFollowsTheBudget) {
     EXPECT_EQ(SizingFor(o, 10 * kLargeScenePieces, BrickGrid::kCoarse).facesPerFineBox, base);
 }
 
+// From kLargeScenePieces on, auto keeps the whole structure within kAutoBytesPerPrim a
+// primitive and says so; spheres (whose cubical extents reach the most boxes) need the larger
+// boxes for it. Below, auto sets no bound.
+TEST(SetBricks, AutoKeepsLargeScenesWithinTheirBytes) {
+    RandomSceneOptions so;
+    so.nPrims = kLargeScenePieces + 5000;
+    so.seed = 53;
+    so.kinds = testutil::KindWeights::Only(PrimKind::kSphere);
+    so.minSize = 0.002;
+    so.maxSize = 0.01;
+    const Scene scene = RandomScene(so);
+    const SetTracer tracer(scene, SetOptions{});
+    EXPECT_EQ(tracer.BudgetBytes(), kAutoBytesPerPrim * scene.NumPrims());
+    EXPECT_LE(tracer.Bytes(), tracer.BudgetBytes());
+    SetOptions fast;
+    fast.budget = SetBudget::kFast;
+    const SetTracer unbounded(scene, fast);
+    EXPECT_EQ(unbounded.BudgetBytes(), 0u);
+    EXPECT_GT(unbounded.Bytes(), tracer.Bytes());
+    so.nPrims = 2000;
+    EXPECT_EQ(SetTracer(RandomScene(so), SetOptions{}).BudgetBytes(), 0u);
+}
+
 // Coarser bricks (a budget, or a large scene under auto) walk to brute force's hits.
 TEST(SetBricks, EveryBudgetTracesExactly) {
     RandomSceneOptions so;

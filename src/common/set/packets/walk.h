@@ -24,7 +24,11 @@
 // tests F against r with the single walk's float operations (crossing t, the point at t, the
 // tolerance, the rectangle test), so r visits O. Reading more than the single walk does (the
 // rectangle's boxes that r does not pass through, faces crossed outside the box listing them)
-// visits only faces r does cross, so it costs tests the mailbox catches, never a wrong hit.
+// visits only faces r does cross (up to the outward rounding of the quantized rectangles), so
+// it costs tests the mailbox catches, never a wrong hit. A face crossed outside the coarse box
+// whose list is read may be rejected there (a rectangle edge beyond the box's frame is held at
+// the frame's side, FaceBlock), but the crossing point lies in B, inside B's frame, where it
+// is accepted.
 // The widenings by the tolerance are belt and braces, which no test can see go: without them
 // the slabs' ranges of t would still tile each ray's (neighbours share their computed
 // boundary), and a crossing point they put one box over lies within the margin of that box,
@@ -90,7 +94,8 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
 
     // Reads box `box` for the rays in `here`.
     uint64_t boxes = 0, nRejected = 0;
-    auto readBox = [&](size_t box, LaneMask here, const Lanes& sLo, const Lanes& sHi) {
+    auto readBox = [&](const BrickIndex::Fine& fine, size_t box, LaneMask here,
+                       const Lanes& sLo, const Lanes& sHi) {
         ++boxes;
         if (contents.Empty(box)) return;
         for (int x = 0; x < 3; ++x) {
@@ -101,6 +106,8 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
                 const Lanes ox = LoadLanes(p.o[x]), invx = LoadLanes(p.inv[x]);
                 const Lanes oxu = LoadLanes(p.o[xu]), dxu = LoadLanes(p.d[xu]);
                 const Lanes oxv = LoadLanes(p.o[xv]), dxv = LoadLanes(p.d[xv]);
+                const QuantAxis& qu = fine.quant[xu];
+                const QuantAxis& qv = fine.quant[xv];
                 const FaceBlock* b;
                 const FaceBlock* end;
                 contents.Faces(box, 2 * x + side, b, end);
@@ -114,13 +121,16 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
                         // The single walk's crossing t and point (ReadFaceBlock), crossed within
                         // the slab (its range for the ray) and by the limit; the rectangle test
                         // widened by the ray's largest tolerance, so it accepts at least every
-                        // face the single walk's tolerance at t accepts.
+                        // face the single walk's tolerance at t accepts (on the same quantized
+                        // rectangle, FaceBlock).
                         t[f] = (Splat(b->pos[f]) - ox) * invx;
                         const LaneMask real = b->Real(f) ? lanes : 0u;  // padding is NaN
                         const LaneMask inRange = Bits(~(t[f] < sLo) & ~(t[f] > hi)) & real;
                         const Lanes pu = oxu + t[f] * dxu, pv = oxv + t[f] * dxv;
-                        on[f] = Bits(~(pu + tol < b->u0[f]) & ~(pu - tol > b->u1[f]) &
-                                     ~(pv + tol < b->v0[f]) & ~(pv - tol > b->v1[f])) & inRange;
+                        on[f] = Bits(~(pu + tol < qu.Value(b->u0[f])) &
+                                     ~(pu - tol > qu.Value(b->u1[f])) &
+                                     ~(pv + tol < qv.Value(b->v0[f])) &
+                                     ~(pv - tol > qv.Value(b->v1[f]))) & inRange;
                         nRejected += uint64_t(__builtin_popcount(inRange & ~on[f]));
                         any |= on[f];
                     }
@@ -232,7 +242,7 @@ void WalkPacket(const BrickIndex& bricks, RayPacket& p, int a, Visit&& visit, ui
                         for (uint32_t fu = fu0; fu <= fu1; ++fu) {
                             fi[u] = fu;
                             fi[v] = fv;
-                            readBox(size_t(fine.firstBox) + g.Index(fi), fHere, fLo, fHi);
+                            readBox(fine, size_t(fine.firstBox) + g.Index(fi), fHere, fLo, fHi);
                         }
                     }
                 }
