@@ -30,6 +30,7 @@ void Node::Dispatch(std::vector<char> m) {
             break;
         case kMsgListReply: need(pu_, "PU"); pu_->OnReply(m); break;
         case kMsgResults: need(host_, "host"); host_->OnResults(m); break;
+        case kMsgBandResults: need(host_, "host"); host_->OnBandResults(m); break;
         case kMsgStop: stopped_ = true; break;
         default:
             throw std::runtime_error("a message of unknown type " + std::to_string(h.type) +

@@ -21,6 +21,7 @@ enum MsgType : uint16_t {
     kMsgStop,             // host -> every rank: all start rays are in, stop
     kMsgBoxRequest,       // PU -> AU (--cache-cells): `count` BoxRequest, cells to send whole
     kMsgBoxReply,         // AU -> PU: `count` BoxReplyEntry, then every box's FaceBlocks in order
+    kMsgBandResults,      // cached PU -> host: one BandResults, then `count` points' fields
 };
 
 const char* MsgTypeName(uint16_t type);
@@ -86,7 +87,22 @@ struct PointResult {
     uint32_t rays = 0;     // rays its tree traced (the host's end-of-run check)
 };
 
+// Finished start rays of the cached scheme, whose PUs trace bands of consecutive grid points:
+// points first .. first + count - 1 (count in the header), their fields one array after the
+// other (ids, t, cosine, colour as three floats a point, and with hasCost the cost likewise):
+// 24 bytes a point (36 with --aov cost), where a PointResult takes 48.
+struct BandResults {
+    uint32_t first = 0;
+    uint32_t rays = 0;     // rays the points' trees traced (the host's end-of-run check)
+    uint32_t hasCost = 0;
+    uint32_t unused = 0;
+};
+constexpr size_t BandPointBytes(bool hasCost) {
+    return sizeof(int32_t) + 2 * sizeof(float) + 3 * sizeof(float) + (hasCost ? 3 * sizeof(float) : 0);
+}
+
 static_assert(std::is_trivially_copyable_v<MsgHeader>);
+static_assert(std::is_trivially_copyable_v<BandResults>);
 static_assert(std::is_trivially_copyable_v<WorkRange>);
 static_assert(std::is_trivially_copyable_v<ListRequest>);
 static_assert(std::is_trivially_copyable_v<ReplyEntry>);

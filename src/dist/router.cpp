@@ -18,6 +18,7 @@ const char* MsgTypeName(uint16_t type) {
         case kMsgStop: return "stop";
         case kMsgBoxRequest: return "box request";
         case kMsgBoxReply: return "boxes";
+        case kMsgBandResults: return "band results";
         default: return "unknown";
     }
 }

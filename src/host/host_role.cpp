@@ -1,7 +1,9 @@
 #include "host/host_role.h"
 
 #include <algorithm>
+#include <cstring>
 
+#include "common/util/check.h"
 #include "common/util/errors.h"
 
 namespace setmpi {
@@ -46,15 +48,7 @@ void HostRole::OnResults(const std::vector<char>& m) {
     const uint64_t raysBefore = raysReported_;  // the progress bar counts this message's rays
     for (uint32_t i = 0; i < h.count; ++i) {
         const uint32_t k = r[i].k;
-        if (k >= next_) {
-            throw RuntimeFailure("rank " + std::to_string(h.src) + " returned start ray " +
-                                 std::to_string(k) + ", which was never handed out");
-        }
-        if (seen_[k]) {
-            throw RuntimeFailure("start ray " + std::to_string(k) + " came back twice (from rank " +
-                                 std::to_string(h.src) + ")");
-        }
-        seen_[k] = 1;
+        Accept(k, h.src);
         buffers_.ids[k] = r[i].primId;
         buffers_.t[k] = r[i].t;
         buffers_.cosine[k] = r[i].cosine;
@@ -62,10 +56,51 @@ void HostRole::OnResults(const std::vector<char>& m) {
         buffers_.cost[k] = Vec3(r[i].cost[0], r[i].cost[1], r[i].cost[2]);
         if (!buffers_.firstAu.empty()) buffers_.firstAu[k] = r[i].firstAu;
         raysReported_ += r[i].rays;
-        --outstanding_[owner_[k]];
     }
     received_ += h.count;
     if (progress_) progress_->Advance(h.count, raysReported_ - raysBefore);
+}
+
+void HostRole::Accept(uint32_t k, int src) {
+    if (k >= next_) {
+        throw RuntimeFailure("rank " + std::to_string(src) + " returned start ray " +
+                             std::to_string(k) + ", which was never handed out");
+    }
+    if (seen_[k]) {
+        throw RuntimeFailure("start ray " + std::to_string(k) + " came back twice (from rank " +
+                             std::to_string(src) + ")");
+    }
+    seen_[k] = 1;
+    --outstanding_[owner_[k]];
+}
+
+void HostRole::OnBandResults(const std::vector<char>& m) {
+    const MsgHeader& h = HeaderOf(m);
+    BandResults band;
+    CHECK_GE(m.size(), sizeof(MsgHeader) + sizeof band);
+    std::memcpy(&band, m.data() + sizeof(MsgHeader), sizeof band);
+    const size_t n = h.count;
+    if (m.size() != sizeof(MsgHeader) + sizeof band + n * BandPointBytes(band.hasCost != 0) ||
+        uint64_t(band.first) + n > next_) {
+        throw RuntimeFailure("rank " + std::to_string(h.src) + " sent band results of points " +
+                             std::to_string(band.first) + " to " + std::to_string(band.first + n) +
+                             " in " + std::to_string(m.size()) + " bytes, which do not match");
+    }
+    for (size_t i = 0; i < n; ++i) Accept(band.first + uint32_t(i), h.src);
+    const char* at = m.data() + sizeof(MsgHeader) + sizeof band;
+    auto take = [&](void* to, size_t bytes) {
+        std::memcpy(to, at, bytes);
+        at += bytes;
+    };
+    take(buffers_.ids.data() + band.first, n * sizeof(int32_t));
+    take(buffers_.t.data() + band.first, n * sizeof(float));
+    take(buffers_.cosine.data() + band.first, n * sizeof(float));
+    static_assert(sizeof(Vec3) == 3 * sizeof(float));
+    take(buffers_.color.data() + band.first, n * sizeof(Vec3));
+    if (band.hasCost) take(buffers_.cost.data() + band.first, n * sizeof(Vec3));
+    raysReported_ += band.rays;
+    received_ += uint32_t(n);
+    if (progress_) progress_->Advance(uint32_t(n), band.rays);
 }
 
 bool HostRole::Step() {

@@ -20,8 +20,10 @@ public:
     HostRole(Router& router, const RankLayout& layout, const RoleSettings& options,
              FrameBuffers& buffers, ProgressBar* progress);
     void OnWorkRequest(const std::vector<char>& message);
-    // Throws RuntimeFailure on a start ray that comes back twice or was never handed out.
+    // Both throw RuntimeFailure on a start ray that comes back twice or was never handed out
+    // (and on band results whose size does not match their count).
     void OnResults(const std::vector<char>& message);
+    void OnBandResults(const std::vector<char>& message);
     // Deals round-robin; once every result is in, sends the stop. Returns whether it did anything.
     bool Step();
     bool Done() const { return stopped_; }
@@ -32,6 +34,8 @@ public:
 
 private:
     void Give(int pu, uint32_t n);
+    // Marks start ray k in (from rank src), checking it was handed out and is not in yet.
+    void Accept(uint32_t k, int src);
 
     Router& router_;
     const RankLayout& layout_;

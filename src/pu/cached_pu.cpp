@@ -1,6 +1,7 @@
 #include "pu/cached_pu.h"
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -15,8 +16,8 @@ namespace {
 // trace what they hold while others have nothing left.
 constexpr uint32_t kBandsLow = 2, kBandsAsked = 4;
 
-// Results go back in messages of at most this many points (48 KB).
-constexpr size_t kResultsPerMessage = 1024;
+// Results go back in messages of at most this many bytes of points (BandResults).
+constexpr size_t kResultBytesPerMessage = 48 * 1024;
 
 }  // namespace
 
@@ -71,27 +72,29 @@ bool CachedPu::Step() {
     stats_ += band;
     counters_.startRays += r.count;
 
-    std::vector<PointResult> results(r.count);
-    for (uint32_t q = 0; q < r.count; ++q) {
-        const size_t k = buffers_.At(size_t(r.first) + q);
-        PointResult& p = results[q];
-        p.k = r.first + q;
-        p.primId = buffers_.ids[k];
-        p.t = buffers_.t[k];
-        p.cosine = buffers_.cosine[k];
-        p.color[0] = buffers_.color[k].x, p.color[1] = buffers_.color[k].y,
-        p.color[2] = buffers_.color[k].z;
-        p.cost[0] = buffers_.cost[k].x, p.cost[1] = buffers_.cost[k].y,
-        p.cost[2] = buffers_.cost[k].z;
-    }
-    // The band's rays ride on its first point: the host checks their sum against the PUs'.
-    results[0].rays = uint32_t(band.Total().rays);
     // In messages below the transports' eager limit (TCP's is 64 KB): a larger one waits for
     // this rank's next MPI call to move, and the host would spin in its receive meanwhile
-    // (np 2 over TCP took twice as long with one message a band).
-    for (size_t at = 0; at < results.size(); at += kResultsPerMessage) {
-        const size_t n = std::min(kResultsPerMessage, results.size() - at);
-        router_.Send(0, kMsgResults, 0, uint32_t(n), results.data() + at, n * sizeof(PointResult));
+    // (np 2 over TCP took twice as long with one message a band). The band's rays ride on its
+    // first message: the host checks their sum against the PUs'.
+    const bool cost = options_.render.aovCost;
+    const size_t perMessage = kResultBytesPerMessage / BandPointBytes(cost);
+    std::vector<char> tail;
+    for (uint32_t at = 0; at < r.count; at += uint32_t(perMessage)) {
+        const uint32_t n = uint32_t(std::min<size_t>(perMessage, r.count - at));
+        const size_t k = buffers_.At(size_t(r.first) + at);
+        BandResults head{r.first + at, at == 0 ? uint32_t(band.Total().rays) : 0u, cost ? 1u : 0u, 0u};
+        tail.resize(n * BandPointBytes(cost));
+        char* to = tail.data();
+        auto put = [&](const void* from, size_t bytes) {
+            std::memcpy(to, from, bytes);
+            to += bytes;
+        };
+        put(buffers_.ids.data() + k, n * sizeof(int32_t));
+        put(buffers_.t.data() + k, n * sizeof(float));
+        put(buffers_.cosine.data() + k, n * sizeof(float));
+        put(buffers_.color.data() + k, n * sizeof(Vec3));
+        if (cost) put(buffers_.cost.data() + k, n * sizeof(Vec3));
+        router_.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size());
     }
     return true;
 }

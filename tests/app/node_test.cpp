@@ -308,5 +308,60 @@ TEST(HostRole, RefusesDuplicatedAndUnknownResults) {
     EXPECT_THROW(role.OnResults(m), RuntimeFailure);
 }
 
+// The cached scheme's band results: each field lands on its own grid point, and a band that
+// comes back twice, one never handed out or one whose size does not match its count is an
+// error.
+TEST(HostRole, TakesBandResultsFieldByField) {
+    testutil::InProcNetwork net(4);
+    testutil::InProcTransport t0(net, 0), t3(net, 3);
+    Router host(t0, Topology::kFull), pu(t3, Topology::kFull);
+    Options o;  // the cached scheme: dealt by bands of four rows
+    const RankLayout layout = RankLayout::Make(4, o.dist);
+    FrameBuffers buffers;
+    buffers.Resize(4, 8);
+    HostRole role(host, layout, RoleSettingsOf(o), buffers, nullptr);
+    pu.Send(0, kMsgWorkRequest, 16, 0, nullptr, 0);
+    std::vector<char> m;
+    ASSERT_TRUE(host.Receive(m));
+    role.OnWorkRequest(m);
+    ASSERT_TRUE(pu.Receive(m));
+    const WorkRange got = ItemsOf<WorkRange>(m)[0];
+    ASSERT_GE(got.count, 6u);
+    // Points first + 2 .. first + 5, each field telling its point apart.
+    const uint32_t n = 4, first = got.first + 2;
+    std::vector<char> tail(n * BandPointBytes(false));
+    char* at = tail.data();
+    auto put = [&](auto value) {
+        std::memcpy(at, &value, sizeof value);
+        at += sizeof value;
+    };
+    for (uint32_t i = 0; i < n; ++i) put(int32_t(100 + i));       // ids
+    for (uint32_t i = 0; i < n; ++i) put(1.5f + float(i));        // t
+    for (uint32_t i = 0; i < n; ++i) put(0.25f * float(i));       // cosine
+    for (uint32_t i = 0; i < 3 * n; ++i) put(10.0f + float(i));   // colour, x y z a point
+    BandResults head{first, 77, 0, 0};
+    pu.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size());
+    ASSERT_TRUE(host.Receive(m));
+    role.OnBandResults(m);
+    EXPECT_EQ(role.Received(), n);
+    EXPECT_EQ(role.RaysReported(), 77u);
+    for (uint32_t i = 0; i < n; ++i) {
+        EXPECT_EQ(buffers.ids[first + i], int32_t(100 + i));
+        EXPECT_EQ(buffers.t[first + i], 1.5f + float(i));
+        EXPECT_EQ(buffers.cosine[first + i], 0.25f * float(i));
+        EXPECT_EQ(buffers.color[first + i], Vec3(10.0f + 3 * i, 11.0f + 3 * i, 12.0f + 3 * i));
+    }
+    EXPECT_EQ(buffers.ids[first - 1], buffers.ids[first + n + 1]);  // the others untouched
+    EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);  // the same points again
+    head.first = got.first + got.count;                    // never handed out
+    pu.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size());
+    ASSERT_TRUE(host.Receive(m));
+    EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);
+    head.first = got.first;  // one point's bytes short
+    pu.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size() - BandPointBytes(false));
+    ASSERT_TRUE(host.Receive(m));
+    EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);
+}
+
 }  // namespace
 }  // namespace setmpi
