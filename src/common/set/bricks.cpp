@@ -242,15 +242,17 @@ BrickPlan Plan(const Source& src, const Aabb& box, float scale, const BrickSizin
         }
     });
     plan.length.assign(nSlots, 0);
-    for (size_t k = 0; k < nSlots; ++k) {
-        uint32_t at = 0;
-        for (auto& count : partCount) {
-            const uint32_t n = count[k];
-            count[k] = at;  // now the part's first place in the list
-            at += n;
+    ParallelParts(nSlots, threads, [&](size_t b, size_t e, int) {
+        for (size_t k = b; k < e; ++k) {
+            uint32_t at = 0;
+            for (auto& count : partCount) {
+                const uint32_t n = count[k];
+                count[k] = at;  // now the part's first place in the list
+                at += n;
+            }
+            plan.length[k] = at;
         }
-        plan.length[k] = at;
-    }
+    });
     // Packed four to a block, each list's last block padded (FaceBlock).
     index.start.assign(nSlots + 1, 0);
     size_t nRecords = 0;
