@@ -57,6 +57,7 @@ void AddCost(ImageF& img, int first, const std::vector<Vec3>& cost, const std::s
             values[k] = cost[k][c];
             img.Set(int(k % size_t(img.width)), int(k / size_t(img.width)), first + c, values[k]);
         }
+        if (pngPath.empty()) continue;  // --preview none
         const std::string name = kCostNames[c] + 5;  // without "cost."
         const std::string path = stem.string() + "-cost-" + name + ".png";
         HeatMapOptions heat;
@@ -84,6 +85,7 @@ void AddFirstAu(ImageF& img, int channel, const FrameBuffers& b,
             img.Set(x, y, channel, float(b.firstAu[k]));
         }
     }
+    if (pngPath.empty()) return;  // --preview none
     std::filesystem::path stem(pngPath);
     stem.replace_extension();
     const std::string path = stem.string() + "-cost-au.png";
@@ -104,8 +106,10 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
     const auto t0 = std::chrono::steady_clock::now();
     const std::string exrPath =
         options.outputExr.empty() ? DefaultExrPath(options.scene.scenePath) : options.outputExr;
-    const std::string pngPath =
-        options.previewPng.empty() ? DefaultPreviewPath(exrPath) : options.previewPng;
+    // Empty with --preview none: no PNG is written.
+    const std::string pngPath = options.noPreview            ? std::string()
+                                : options.previewPng.empty() ? DefaultPreviewPath(exrPath)
+                                                             : options.previewPng;
     const ExrPixelType type = options.halfFloat ? ExrPixelType::Half : ExrPixelType::Float;
 
     if (options.render.mode == Mode::kPrimary) {
@@ -137,8 +141,10 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
         WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report),
                  options.exrCompression);
         written.push_back(exrPath);
-        WritePngGrey(pngPath, w, h, grey);
-        written.push_back(pngPath);
+        if (!pngPath.empty()) {
+            WritePngGrey(pngPath, w, h, grey);
+            written.push_back(pngPath);
+        }
     } else {
         const std::vector<Vec3> pixels = ResolvePixels(frame, buffers.color);
         const bool cost = options.render.aovCost;
@@ -164,10 +170,12 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
         WriteExr(exrPath, img, types, HeaderAttributes(report), ExrThreads(options, report),
                  options.exrCompression);
         written.push_back(exrPath);
-        const bool srgb = PreviewEncodingOf(options) == PreviewEncoding::kSrgb;
-        WritePngRgb(pngPath, frame.width, frame.height,
-                    srgb ? ToneMapSrgb8(img) : ToneMapDisplay8(img));
-        written.push_back(pngPath);
+        if (!pngPath.empty()) {
+            const bool srgb = PreviewEncodingOf(options) == PreviewEncoding::kSrgb;
+            WritePngRgb(pngPath, frame.width, frame.height,
+                        srgb ? ToneMapSrgb8(img) : ToneMapDisplay8(img));
+            written.push_back(pngPath);
+        }
     }
 
     if (!options.hitsPath.empty()) {

@@ -92,8 +92,13 @@ const std::vector<OptionSpec>& Specs() {
         {"-o, --output", "FILE.exr", "SCENE-STEM.exr in the current folder",
          "output image (OpenEXR, linear RGB; depth in --mode primary)",
          [](Options& o, auto&, auto& v) { o.outputExr = v; }},
-        {"--preview", "FILE.png", "beside the EXR", "PNG preview (see --preview-encoding)",
-         [](Options& o, auto&, auto& v) { o.previewPng = v; }},
+        {"--preview", "FILE.png|none", "beside the EXR",
+         "PNG preview (see --preview-encoding); none: no PNG at all (nor --aov cost's heat maps), "
+         "which saves encoding a large image",
+         [](Options& o, auto&, auto& v) {
+             o.previewPng = v == "none" ? std::string() : v;
+             o.noPreview = v == "none";
+         }},
         {"--preview-encoding", "display|srgb", "display for NFF scenes, srgb for OBJ",
          "the preview's bytes: the colours as display values, as the SPD reference images "
          "show them, or the linear image sRGB-encoded (the EXR stays linear)",

@@ -31,6 +31,7 @@ struct Options {
 
     std::string outputExr;     // default: SCENE-STEM.exr in the current folder
     std::string previewPng;    // default: beside the EXR
+    bool noPreview = false;    // --preview none
     std::optional<PreviewEncoding> previewEncoding;  // unset: by scene kind (PreviewEncodingOf)
     std::string hitsPath;      // --hits
     std::string statsPath;     // --stats
