@@ -9,6 +9,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -277,24 +278,39 @@ namespace {
 
 // The host's end-of-run bookkeeping: a start ray that comes back twice, or one never handed
 // out, is an error, not a silent overwrite.
+// A host (rank 0) of a 4-rank layout over a w x h grid, and PU 3 talking to it.
+struct HostAndPu {
+    testutil::InProcNetwork net{4};
+    testutil::InProcTransport t0{net, 0}, t3{net, 3};
+    Router host{t0, Topology::kFull}, pu{t3, Topology::kFull};
+    RankLayout layout;
+    FrameBuffers buffers;
+    std::unique_ptr<HostRole> role;
+    HostAndPu(const Options& o, int w, int h) : layout(RankLayout::Make(4, o.dist)) {
+        buffers.Resize(w, h);
+        role = std::make_unique<HostRole>(host, layout, RoleSettingsOf(o), buffers, nullptr);
+    }
+    // PU 3 asks for up to `n` start rays; the range the host gave (count 0 if none).
+    WorkRange AskForWork(uint32_t n) {
+        std::vector<char> m;
+        pu.Send(0, kMsgWorkRequest, n, 0, nullptr, 0);
+        if (!host.Receive(m)) return WorkRange{};
+        role->OnWorkRequest(m);
+        if (!pu.Receive(m)) return WorkRange{};
+        return ItemsOf<WorkRange>(m)[0];
+    }
+};
+
 TEST(HostRole, RefusesDuplicatedAndUnknownResults) {
-    testutil::InProcNetwork net(4);
-    testutil::InProcTransport t0(net, 0), t3(net, 3);
-    Router host(t0, Topology::kFull), pu(t3, Topology::kFull);
     Options o;
     o.dist.scheme = Scheme::kRequests;  // dealt point by point (cached: by bands)
-    const RankLayout layout = RankLayout::Make(4, o.dist);
-    FrameBuffers buffers;
-    buffers.Resize(4, 4);
-    HostRole role(host, layout, RoleSettingsOf(o), buffers, nullptr);
-    // PU 3 asks for work and gets some.
-    pu.Send(0, kMsgWorkRequest, 8, 0, nullptr, 0);
-    std::vector<char> m;
-    ASSERT_TRUE(host.Receive(m));
-    role.OnWorkRequest(m);
-    ASSERT_TRUE(pu.Receive(m));
-    const WorkRange got = ItemsOf<WorkRange>(m)[0];
+    HostAndPu hp(o, 4, 4);
+    Router& host = hp.host;
+    Router& pu = hp.pu;
+    HostRole& role = *hp.role;
+    const WorkRange got = hp.AskForWork(8);
     ASSERT_GT(got.count, 0u);
+    std::vector<char> m;
     PointResult r;
     r.k = got.first;
     pu.Send(0, kMsgResults, 0, 1, &r, sizeof r);
@@ -312,21 +328,14 @@ TEST(HostRole, RefusesDuplicatedAndUnknownResults) {
 // comes back twice, one never handed out or one whose size does not match its count is an
 // error.
 TEST(HostRole, TakesBandResultsFieldByField) {
-    testutil::InProcNetwork net(4);
-    testutil::InProcTransport t0(net, 0), t3(net, 3);
-    Router host(t0, Topology::kFull), pu(t3, Topology::kFull);
-    Options o;  // the cached scheme: dealt by bands of four rows
-    const RankLayout layout = RankLayout::Make(4, o.dist);
-    FrameBuffers buffers;
-    buffers.Resize(4, 8);
-    HostRole role(host, layout, RoleSettingsOf(o), buffers, nullptr);
-    pu.Send(0, kMsgWorkRequest, 16, 0, nullptr, 0);
-    std::vector<char> m;
-    ASSERT_TRUE(host.Receive(m));
-    role.OnWorkRequest(m);
-    ASSERT_TRUE(pu.Receive(m));
-    const WorkRange got = ItemsOf<WorkRange>(m)[0];
+    HostAndPu hp(Options{}, 4, 8);  // the cached scheme: dealt by bands of four rows
+    Router& host = hp.host;
+    Router& pu = hp.pu;
+    HostRole& role = *hp.role;
+    const FrameBuffers& buffers = hp.buffers;
+    const WorkRange got = hp.AskForWork(16);
     ASSERT_GE(got.count, 6u);
+    std::vector<char> m;
     // Points first + 2 .. first + 5, each field telling its point apart.
     const uint32_t n = 4, first = got.first + 2;
     std::vector<char> tail(n * BandPointBytes(false));
