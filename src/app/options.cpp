@@ -456,6 +456,14 @@ const std::vector<OptionSpec>& Specs() {
              o.dist.backoffMinUs = int(b[0]);
              o.dist.backoffMaxUs = int(b[1]);
          }},
+        {"--sched-policy", "batch|normal", "batch",
+         "the ranks' scheduling policy: batch (a waking rank does not preempt a working one, "
+         "which keeps the tracing ranks' caches warm when ranks outnumber cores) or the "
+         "system's normal one",
+         [](Options& o, auto& n, auto& v) {
+             if (v != "batch" && v != "normal") Bad(n, v, "batch or normal");
+             o.dist.schedBatch = v == "batch";
+         }},
         {"--fault", "kill:R:N|hang:R:N", "none",
          "fault injection for tests: rank R raises SIGKILL on itself (kill) or stops answering "
          "(hang) right after its N-th point-to-point send",

@@ -1,5 +1,6 @@
 #include "app/rank_loop.h"
 
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 
@@ -33,6 +34,11 @@ double CpuSeconds() {
     getrusage(RUSAGE_SELF, &u);
     return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
            1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+void ApplyRankScheduling(const DistributedOptions& dist) {
+    const sched_param none{};
+    sched_setscheduler(0, dist.schedBatch ? SCHED_BATCH : SCHED_OTHER, &none);
 }
 
 RankLoop::RankLoop(Router& router, const DistributedOptions& dist, int rank) : dist_(dist) {

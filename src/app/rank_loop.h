@@ -17,6 +17,10 @@ namespace setmpi {
 double ThreadCpuSeconds();
 double CpuSeconds();
 
+// --sched-policy: the calling process's policy, SCHED_BATCH or SCHED_OTHER, for its threads and
+// those it starts later. Best effort: a refused change alters no result, only the timing.
+void ApplyRankScheduling(const DistributedOptions& dist);
+
 class RankLoop {
 public:
     // Installs --fault on `router` when it names `rank`; the loop must outlive the router's

@@ -1,4 +1,5 @@
 #include "app/run_job.h"
+#include "app/rank_loop.h"
 #include "app/rank_totals.h"
 #include "app/run_distributed.h"
 #include "app/scene_exchange.h"
@@ -102,6 +103,8 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const bool isHost = mpi.Rank() == 0;
     mpi.SetRole(mpi.Size() == 1 ? "host+PU+AU" : (isHost ? "host" : "PU"));
 
+    // Ranks share the processors from the start (the scene's broadcast, the set-up).
+    if (mpi.Size() > 1) ApplyRankScheduling(options.dist);
     // Under mpirun the host reads the scene and the others take it from its broadcast.
     PreparedScene prepared =
         mpi.Size() > 1 ? ShareScene(options.scene, mpi.Rank()) : PrepareScene(options.scene);

@@ -121,6 +121,9 @@ Builders ChooseBuilders(const RankLayout& layout, BrickGrid grid) {
     return b;
 }
 
+// The parts of the cached scheme's shared arrays, in order.
+enum SharedPart : size_t { kSharedStart, kSharedBlocks, kSharedPieces, kSharedBins, kSharedIds };
+
 }  // namespace
 
 CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLayout& layout,
@@ -160,8 +163,8 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
         BroadcastBytes(choice, 0);
         winner = ByteReader(choice).Get<int32_t>();
     }
-    // The winner's index without its arrays to every rank; the arrays into memory each
-    // machine's ranks share (one copy a machine, the winner's too).
+    // The winner's index and locator without their arrays to every rank; the arrays into
+    // memory each machine's ranks share (one copy a machine, the winner's too).
     std::vector<char> bytes;
     if (rank == winner) {
         setup.buildSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -172,6 +175,7 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
         p.Put(uint64_t(setup.tracer->BrickRecords()));
         p.Put(uint64_t(setup.tracer->ChosenBrickGrid() == BrickGrid::kFine));
         p.PutVector(PackBrickLayout(setup.tracer->Bricks(), setup.tracer->ChosenBrickGrid()));
+        p.Put(setup.tracer->Locator().GetLayout());
         bytes = std::move(p.bytes);
     }
     BroadcastBytes(bytes, winner);
@@ -183,20 +187,40 @@ CachedSetup ShareBricks(const Scene& scene, const Options& options, const RankLa
     BrickGrid grid = BrickGrid::kCoarse;
     size_t nStart = 0, nBlocks = 0;
     BrickIndex index = UnpackBrickLayout(r.GetVector<char>(), grid, nStart, nBlocks);
-    const BrickIndex* own = rank == winner ? &setup.tracer->Bricks() : nullptr;
-    setup.start = std::make_unique<NodeSharedBytes>(own ? own->StartData() : nullptr,
-                                                    nStart * sizeof(uint32_t), winner);
-    setup.blocks = std::make_unique<NodeSharedBytes>(own ? own->BlockData() : nullptr,
-                                                     nBlocks * sizeof(FaceBlock), winner);
+    const ExtentLocator::Layout located = r.Get<ExtentLocator::Layout>();
+    // The parts in SharedPart's order; only the winner has their bytes.
+    std::vector<NodeSharedBytes::Part> parts = {{nullptr, nStart * sizeof(uint32_t)},
+                                                {nullptr, nBlocks * sizeof(FaceBlock)},
+                                                {nullptr, located.nPieces * sizeof(ExtentPiece)},
+                                                {nullptr, located.nBinStart * sizeof(uint32_t)},
+                                                {nullptr, located.nIds * sizeof(uint32_t)}};
+    if (rank == winner) {
+        const BrickIndex& bricks = setup.tracer->Bricks();
+        const ExtentLocator& locator = setup.tracer->Locator();
+        parts[kSharedStart].data = bricks.StartData();
+        parts[kSharedBlocks].data = bricks.BlockData();
+        parts[kSharedPieces].data = locator.PiecesData();
+        parts[kSharedBins].data = locator.BinStartData();
+        parts[kSharedIds].data = locator.IdsData();
+    }
+    setup.arrays = std::make_unique<NodeSharedBytes>(parts, winner);
     setup.tracer.reset();
+    const NodeSharedBytes& shared = *setup.arrays;
+    const auto* start = reinterpret_cast<const uint32_t*>(shared.Data(kSharedStart));
     if (nStart > 0) {
         // The offsets end where the blocks do: the shared copy is whole.
-        CHECK_EQ(size_t(reinterpret_cast<const uint32_t*>(setup.start->Data())[nStart - 1]), nBlocks);
+        CHECK_EQ(size_t(start[nStart - 1]), nBlocks);
     }
     if (traces) {
-        index.ShareExternal(reinterpret_cast<const uint32_t*>(setup.start->Data()), nStart,
-                            reinterpret_cast<const FaceBlock*>(setup.blocks->Data()), nBlocks);
-        setup.tracer = std::make_unique<SetTracer>(scene, set, std::move(index), grid);
+        index.ShareExternal(start, nStart,
+                            reinterpret_cast<const FaceBlock*>(shared.Data(kSharedBlocks)),
+                            nBlocks);
+        auto locator = std::make_unique<ExtentLocator>(
+            located, reinterpret_cast<const ExtentPiece*>(shared.Data(kSharedPieces)),
+            reinterpret_cast<const uint32_t*>(shared.Data(kSharedBins)),
+            reinterpret_cast<const uint32_t*>(shared.Data(kSharedIds)));
+        setup.tracer =
+            std::make_unique<SetTracer>(scene, set, std::move(index), grid, std::move(locator));
     }
     return setup;
 }

@@ -19,12 +19,12 @@ namespace setmpi {
 // AU, and sent whole to every rank that traces (pu/cached_pu.h).
 struct CachedSetup {
     std::unique_ptr<SetTracer> tracer;  // on the ranks that trace; null elsewhere
-    // The bricks' offsets and blocks, one copy per machine, which the tracer reads.
-    std::unique_ptr<NodeSharedBytes> start, blocks;
+    // The arrays the tracer reads, one copy per machine: the bricks' offsets and blocks and
+    // the Initial_List locator's pieces, bins and ids (SharedPart).
+    std::unique_ptr<NodeSharedBytes> arrays;
     // Collective over each machine's ranks, once the tracing is over.
     void Release() {
-        if (start) start->Free();
-        if (blocks) blocks->Free();
+        if (arrays) arrays->Free();
     }
     StructureFacts facts;
     size_t structureBytes = 0;  // what the builder's tracer holds

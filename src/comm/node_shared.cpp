@@ -21,7 +21,20 @@ void BroadcastInPieces(char* data, size_t size, int root, MPI_Comm comm) {
 
 }  // namespace
 
-NodeSharedBytes::NodeSharedBytes(const void* data, size_t size, int source) : size_(size) {
+NodeSharedBytes::NodeSharedBytes(const std::vector<Part>& parts, int source) {
+    // The parts one after another, each on a cache line: the walks load blocks aligned.
+    constexpr size_t kAlign = 64;
+    size_t size = 0;
+    for (const Part& part : parts) {
+        offsets_.push_back(size);
+        sizes_.push_back(part.size);
+        size += (part.size + kAlign - 1) / kAlign * kAlign;
+    }
+    auto fill = [&](char* to) {
+        for (size_t i = 0; i < parts.size(); ++i) {
+            if (parts[i].size > 0) std::memcpy(to + offsets_[i], parts[i].data, parts[i].size);
+        }
+    };
     int world = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &world);
     CheckMpi(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, world, MPI_INFO_NULL,
@@ -33,9 +46,8 @@ NodeSharedBytes::NodeSharedBytes(const void* data, size_t size, int source) : si
     // than aborting, and every rank then takes the private way (the outcome is agreed on).
     MPI_Comm_set_errhandler(node_, MPI_ERRORS_RETURN);
     char* base = nullptr;
-    // kAlign bytes more, to start the data on a cache line: the walks load blocks aligned,
-    // and the window's base need not be (its offset in the page is the same in every process).
-    constexpr size_t kAlign = 64;
+    // kAlign bytes more, to start the data on a cache line: the window's base need not be
+    // (its offset in the page is the same in every process).
     const int rc = MPI_Win_allocate_shared(MPI_Aint(nodeRank == 0 ? size + kAlign : 0),
                                            1, MPI_INFO_NULL, node_, &base, &win_);
     int ok = rc == MPI_SUCCESS ? 1 : 0, allOk = 0;
@@ -43,10 +55,12 @@ NodeSharedBytes::NodeSharedBytes(const void* data, size_t size, int source) : si
     if (!allOk) {
         if (rc == MPI_SUCCESS) MPI_Win_free(&win_);
         win_ = MPI_WIN_NULL;
-        private_.resize(size);
-        if (world == source) std::memcpy(private_.data(), data, size);
-        BroadcastInPieces(private_.data(), size, source, MPI_COMM_WORLD);
-        data_ = private_.data();
+        private_.resize(size + kAlign);
+        char* at = private_.data();
+        at += (kAlign - reinterpret_cast<uintptr_t>(at) % kAlign) % kAlign;
+        if (world == source) fill(at);
+        BroadcastInPieces(at, size, source, MPI_COMM_WORLD);
+        data_ = at;
         return;
     }
     MPI_Aint got = 0;
@@ -55,7 +69,7 @@ NodeSharedBytes::NodeSharedBytes(const void* data, size_t size, int source) : si
     CheckMpi(MPI_Win_shared_query(win_, 0, &got, &unit, &shared), "MPI_Win_shared_query");
     shared += (kAlign - reinterpret_cast<uintptr_t>(shared) % kAlign) % kAlign;
     CheckMpi(MPI_Win_fence(0, win_), "MPI_Win_fence");
-    if (world == source) std::memcpy(shared, data, size);
+    if (world == source) fill(shared);
     CheckMpi(MPI_Win_fence(0, win_), "MPI_Win_fence");
     // Other machines: the source's machine leader sends the bytes to the other leaders.
     int sourceHere = world == source ? 1 : 0, anyHere = 0;

@@ -57,6 +57,10 @@ struct DistributedOptions {
     // A waiting rank's sleeps: 50-500 us since the PUs got faster (prefetching) and waited
     // more, up to 11% of the CPU at 30-300 (docs/bench-mpi-backoff.md).
     int backoffMinUs = 50, backoffMaxUs = 500;
+    // --sched-policy: every rank runs as SCHED_BATCH (true) or the normal policy. Batch ranks do
+    // not preempt one another on waking, so on an oversubscribed machine an idle rank's poll
+    // does not cut a tracing rank's turn short (scripts/bench/bench-sched).
+    bool schedBatch = true;
     FaultKind fault = FaultKind::kNone;
     int faultRank = -1;
     uint64_t faultAfterSends = 0;

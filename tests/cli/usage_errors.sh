@@ -7,7 +7,7 @@ expect_exit 0 "--help" -- "$SET_MPI" --help && {
     for opt in --accel --octree-height --octree-bucket --mode --hits --stats --res --spd \
                --from --at --up --angle --light --max-memory --threads --seed --cells \
                --walk --marking --roles --au --storage --k --schedule --controller --topology \
-               --batch --in-flight --cache-cells --timeout --fault --backoff --model; do
+               --batch --in-flight --cache-cells --timeout --fault --backoff --sched-policy --model; do
         grep -q -- "$opt" out.txt || fail "--help does not list $opt"
     done
     grep -q "\[set\]" out.txt || fail "--help does not show the default of --accel"
@@ -52,6 +52,8 @@ expect_exit 2 "k 0" -- "$SET_MPI" "$scene" --k 0
 expect_exit 2 "bad fault" -- "$SET_MPI" "$scene" --fault kill:3
 expect_stderr "kill:R:N" "bad fault names the form"
 expect_exit 2 "backoff max below min" -- "$SET_MPI" "$scene" --backoff 50,10
+expect_exit 2 "bad scheduling policy" -- "$SET_MPI" "$scene" --sched-policy fifo
+expect_stderr "batch or normal" "a bad policy names the choices"
 expect_exit 2 "model here without costs" -- "$SET_MPI" "$scene" --model here
 expect_stderr "model-costs" "model here names what it needs"
 expect_exit 2 "negative model cost" -- "$SET_MPI" "$scene" --model here --model-costs 1,1,1,-1,1,1,1

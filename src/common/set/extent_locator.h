@@ -21,21 +21,45 @@ class ExtentLocator {
 public:
     // Over the given extent pieces (an object may have several).
     ExtentLocator(std::vector<ExtentPiece> pieces, const Aabb& box);
-    size_t NumPieces() const { return pieces_.size(); }
+    // The grid without its arrays: with them, what another process needs to read the same
+    // locator (the cached scheme's PUs read one copy per machine).
+    struct Layout {
+        Aabb box;
+        uint32_t n[3];
+        Vec3 inv;
+        uint64_t nPieces, nBinStart, nIds;
+    };
+    Layout GetLayout() const;
+    // Over arrays the caller keeps alive and unchanged while the locator is read: those of a
+    // locator with this layout (PiecesData, BinStartData, IdsData).
+    ExtentLocator(const Layout& layout, const ExtentPiece* pieces, const uint32_t* binStart,
+                  const uint32_t* ids);
+    ExtentLocator(const ExtentLocator&) = delete;
+    ExtentLocator& operator=(const ExtentLocator&) = delete;
+
+    size_t NumPieces() const { return nPieces_; }
+    const ExtentPiece* PiecesData() const { return pieces_; }
+    const uint32_t* BinStartData() const { return binStart_; }
+    const uint32_t* IdsData() const { return ids_; }
     // Calls f(id) for every object whose extent, grown by `tolerance`, contains p.
     template <typename F>
     void ForEachContaining(const Vec3& p, float tolerance, F&& f) const;
+    // What it reads, its arrays' bytes included wherever they are.
     size_t Bytes() const {
-        return binStart_.size() * 4 + ids_.size() * 4 + pieces_.size() * sizeof(ExtentPiece);
+        return (nBinStart_ + nIds_) * sizeof(uint32_t) + nPieces_ * sizeof(ExtentPiece);
     }
 
 private:
-    std::vector<ExtentPiece> pieces_;
     Aabb box_;
     uint32_t n_[3] = {1, 1, 1};
     Vec3 inv_{1.0f};
-    std::vector<uint32_t> binStart_;
-    std::vector<uint32_t> ids_;  // indices into pieces_, bin by bin
+    // The arrays it reads: its own (below) or external ones.
+    const ExtentPiece* pieces_ = nullptr;
+    const uint32_t* binStart_ = nullptr;
+    const uint32_t* ids_ = nullptr;  // indices into pieces_, bin by bin
+    size_t nPieces_ = 0, nBinStart_ = 0, nIds_ = 0;
+    std::vector<ExtentPiece> ownPieces_;
+    std::vector<uint32_t> ownBinStart_, ownIds_;
 };
 
 template <typename F>

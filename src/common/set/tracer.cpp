@@ -48,10 +48,15 @@ double SetTracer::SampledBrickCost() const {
 }
 
 SetTracer::SetTracer(const Scene& scene, const SetOptions& options, BrickIndex bricks,
-                     BrickGrid chosenGrid)
+                     BrickGrid chosenGrid, std::unique_ptr<ExtentLocator> locator)
     : scene_(scene), set_(scene, options, SetStructure::DeferSlices{}) {
     if (options.walk != SetWalk::kBricks) set_.BuildSlices();
-    BuildMarksAndLocator();
+    if (locator) {
+        marks_ = SetMarks(scene_, set_.Options().marking);
+        locator_ = std::move(locator);
+    } else {
+        BuildMarksAndLocator();
+    }
     if (options.walk == SetWalk::kBricks) {
         bricks_ = std::move(bricks);
         chosenGrid_ = chosenGrid;

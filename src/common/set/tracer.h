@@ -32,9 +32,10 @@ public:
     SetTracer(const Scene& scene, const SetOptions& options, SetStructure::DeferSlices,
               BrickGrid grid);
     // Over bricks built elsewhere (by the AUs, from the same scene and options): the same
-    // tracer as the one that built them, its slices deferred likewise.
+    // tracer as the one that built them, its slices deferred likewise. `locator`, if given,
+    // is that tracer's Initial_List locator (over arrays it shares), which spares building it.
     SetTracer(const Scene& scene, const SetOptions& options, BrickIndex bricks,
-              BrickGrid chosenGrid);
+              BrickGrid chosenGrid, std::unique_ptr<ExtentLocator> locator = nullptr);
     void Insert(const std::vector<uint32_t>& primIds);
     std::string Name() const override { return "set"; }
     Hit Intersect(const Ray& ray, TraceContext& ctx) const override;
@@ -56,6 +57,7 @@ public:
     // Face records of the brick walk (0 with the slice walk).
     size_t BrickRecords() const { return bricks_.nRecords; }
     const BrickIndex& Bricks() const { return bricks_; }
+    const ExtentLocator& Locator() const { return *locator_; }
     // The bytes the whole structure was built to keep within (--set-budget SIZE, or auto on a
     // scene of kLargeScenePieces pieces or more); 0: no bound.
     uint64_t BudgetBytes() const;
