@@ -144,13 +144,15 @@ const std::vector<OptionSpec>& Specs() {
          [](Options& o, auto&, auto& v) { o.hitsPath = v; }},
         {"--stats", "FILE.json", "none", "statistics as JSON",
          [](Options& o, auto&, auto& v) { o.statsPath = v; }},
-        {"--accel", "set|octree|classical", "set",
-         "acceleration structure: SET, Glassner octree, brute force",
+        {"--accel", "set|octree|classical|set-octree", "set",
+         "acceleration structure: SET, Glassner octree, brute force, or SET inside each "
+         "non-blank leaf of an octree (8.4)",
          [](Options& o, auto& n, auto& v) {
              if (v == "set") o.accel.kind = AccelKind::kSet;
              else if (v == "octree") o.accel.kind = AccelKind::kOctree;
              else if (v == "classical") o.accel.kind = AccelKind::kClassical;
-             else Bad(n, v, "set, octree or classical");
+             else if (v == "set-octree") o.accel.kind = AccelKind::kSetOctree;
+             else Bad(n, v, "set, octree, classical or set-octree");
          }},
         {"--cells", "N|NxM", "8x8", "SET cells per slice with --cell-size count",
          [](Options& o, auto& n, auto& v) {
@@ -244,6 +246,11 @@ const std::vector<OptionSpec>& Specs() {
          [](Options& o, auto& n, auto& v) {
              o.accel.octree.bucketSize = int(ParseInt(n, v, 1, 1 << 20));
          }},
+        {"--set-octree-bucket", "N", "512",
+         "set-octree: split an octree node holding more than N objects (each non-blank leaf "
+         "gets a SET of its own; the height and smallest voxel are --octree-height and "
+         "--octree-min-voxel)",
+         [](Options& o, auto& n, auto& v) { o.accel.setOctreeBucket = int(ParseInt(n, v, 1, 1 << 24)); }},
         {"--octree-min-voxel", "F", "1e-4",
          "octree: smallest voxel edge, as a fraction of the root's edge",
          [](Options& o, auto& n, auto& v) {
@@ -540,6 +547,7 @@ const char* AccelName(AccelKind a) {
         case AccelKind::kSet: return "set";
         case AccelKind::kOctree: return "octree";
         case AccelKind::kClassical: return "classical";
+        case AccelKind::kSetOctree: return "set-octree";
     }
     return "?";
 }

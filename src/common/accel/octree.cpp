@@ -1,4 +1,5 @@
 #include "common/accel/octree.h"
+#include "common/accel/octree_walk.h"
 
 #include <chrono>
 #include <cmath>
@@ -25,32 +26,6 @@ int DeepestLevel(const OctreeOptions& o) {
         edge *= 0.5;
     }
     return d;
-}
-
-// The ray as the traversal sees it. An axis is active when its direction component is nonzero
-// and its reciprocal finite; +-0 and subnormal components count as parallel (their displacement
-// over any t in the scene is below a float step of the coordinate).
-struct RayPrep {
-    Vec3 o;
-    Vec3 inv;
-    int sign[3];  // +1, -1, or 0 for an inactive axis
-};
-
-RayPrep Prepare(const Ray& ray) {
-    RayPrep r;
-    r.o = ray.origin;
-    for (int a = 0; a < 3; ++a) {
-        const float d = ray.dir[a];
-        const float inv = 1.0f / d;
-        if (d != 0.0f && std::isfinite(inv)) {
-            r.sign[a] = d > 0.0f ? 1 : -1;
-            r.inv[a] = inv;
-        } else {
-            r.sign[a] = 0;
-            r.inv[a] = 0.0f;
-        }
-    }
-    return r;
 }
 
 // The recursion shared by the build and the dry run of EstimateOctreeBytes. Depth first; each
@@ -249,73 +224,15 @@ bool Octree::Occluded(const Ray& ray, TraceContext& ctx) const {
     return Traverse<true>(ray, ctx, unused);
 }
 
-// Point location in t-space (Glassner 1984), exact without epsilons. A split plane m on an
-// active axis a is crossed at tm = (m - o[a]) * inv[a], and the ray at parameter t is on the
-// upper side iff t >= tm (dir > 0) or t < tm (dir < 0); on an inactive axis iff o[a] >= m. The
-// t-interval of a leaf is therefore [start, tExit) with tExit = min over active axes of the
-// far face's tm, computed with the same expression from the same float (the far face is an
-// ancestor's split value, or a root face), so the descent at t = tExit lands in the next leaf.
-// The nearest hit over all leaves visited is kept (a mailboxed object may have been tested in an
-// earlier leaf with its hit beyond that leaf); the walk stops once best.t < tExit: every later
-// leaf starts at or after tExit, and a tie at exactly tExit may still go to a lower id there.
 template <bool kAnyHit>
 bool Octree::Traverse(const Ray& ray, TraceContext& ctx, Hit& best) const {
-    ++ctx.counters.rays;
-    if (nodes_.empty()) return false;
-    const RayPrep r = Prepare(ray);
-
-    float t = ray.t.min;
-    float rootExit = kInf;
-    for (int a = 0; a < 3; ++a) {
-        if (r.sign[a] == 0) {
-            if (!(r.o[a] >= root_.lo[a] && r.o[a] <= root_.hi[a])) return false;
-            continue;
-        }
-        const float nearFace = r.sign[a] > 0 ? root_.lo[a] : root_.hi[a];
-        const float farFace = r.sign[a] > 0 ? root_.hi[a] : root_.lo[a];
-        t = std::max(t, (nearFace - r.o[a]) * r.inv[a]);
-        rootExit = std::min(rootExit, (farFace - r.o[a]) * r.inv[a]);
-    }
-    if (!(t <= rootExit && t <= ray.t.max)) return false;
-
     if (ctx.mailbox.size() < scene_.NumPrims()) ctx.mailbox.resize(scene_.NumPrims(), 0u);
     ctx.NextRay();
     uint32_t* const mailbox = ctx.mailbox.data();
     const uint32_t stamp = ctx.stamp;
-    uint64_t steps = 0, attempted = 0, avoided = 0, testHits = 0;
-    bool found = false;
-
-    uint32_t previous = UINT32_MAX;
-    for (;;) {
-        // Descend from the root to the leaf holding the ray at t.
-        Vec3 lo = root_.lo, hi = root_.hi;
-        uint32_t n = 0;
-        while (nodes_[n].count == kInternal) {
-            uint32_t octant = 0;
-            for (int a = 0; a < 3; ++a) {
-                const float m = 0.5f * (lo[a] + hi[a]);
-                bool upper;
-                if (r.sign[a] > 0) {
-                    upper = t >= (m - r.o[a]) * r.inv[a];
-                } else if (r.sign[a] < 0) {
-                    upper = t < (m - r.o[a]) * r.inv[a];
-                } else {
-                    upper = r.o[a] >= m;
-                }
-                if (upper) {
-                    octant |= 1u << a;
-                    lo[a] = m;
-                } else {
-                    hi[a] = m;
-                }
-            }
-            n = nodes_[n].first + octant;
-        }
-        if (n == previous) break;  // cannot happen (tExit > t below); never loop forever
-        previous = n;
-        ++steps;
-
-        const Node leaf = nodes_[n];
+    uint64_t attempted = 0, avoided = 0, testHits = 0;
+    const bool found = WalkLeaves<kAnyHit>(ray, ctx, best, [&](uint32_t, const Node& leaf, Hit& b) {
+        bool any = false;
         const uint32_t* ids = ids_.data() + leaf.first;
         for (uint32_t k = 0; k < leaf.count; ++k) {
             const uint32_t id = ids[k];
@@ -328,26 +245,13 @@ bool Octree::Traverse(const Ray& ray, TraceContext& ctx, Hit& best) const {
             float th;
             if (IntersectPrimitive(scene_, id, ray, th)) {
                 ++testHits;
-                found = true;
+                any = true;
                 if constexpr (kAnyHit) break;
-                if (Closer(th, int32_t(id), best)) best = Hit{th, int32_t(id)};
+                if (Closer(th, int32_t(id), b)) b = Hit{th, int32_t(id)};
             }
         }
-        if (kAnyHit && found) break;
-
-        float tExit = kInf;
-        for (int a = 0; a < 3; ++a) {
-            if (r.sign[a] > 0) {
-                tExit = std::min(tExit, (hi[a] - r.o[a]) * r.inv[a]);
-            } else if (r.sign[a] < 0) {
-                tExit = std::min(tExit, (lo[a] - r.o[a]) * r.inv[a]);
-            }
-        }
-        if (best.t < tExit || tExit > ray.t.max || tExit >= rootExit || !(tExit > t)) break;
-        t = tExit;
-    }
-
-    ctx.counters.steps += steps;
+        return any;
+    });
     ctx.counters.attempted += attempted;
     ctx.counters.avoided += avoided;
     ctx.counters.testHits += testHits;

@@ -50,6 +50,16 @@ public:
     };
     static constexpr uint32_t kInternal = UINT32_MAX;
 
+    // The leaves a ray passes through, in order (octree_walk.h): test(node, leaf, best) keeps in
+    // best the nearest hit of the leaf's objects on the whole ray and returns whether it found
+    // any; the walk stops where no later leaf can hold a nearer hit (kAnyHit: at the first).
+    template <bool kAnyHit, typename LeafTest>
+    bool WalkLeaves(const Ray& ray, TraceContext& ctx, Hit& best, LeafTest&& test) const;
+    // f(node, depth, ids, count) for every leaf, depth first (octree_walk.h).
+    template <typename F>
+    void ForEachLeaf(F&& f) const;
+    size_t NumNodes() const { return nodes_.size(); }
+
 private:
     template <bool kAnyHit>
     bool Traverse(const Ray& ray, TraceContext& ctx, Hit& best) const;

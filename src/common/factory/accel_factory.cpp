@@ -3,6 +3,7 @@
 #include "common/accel/classical.h"
 #include "common/util/errors.h"
 #include "common/accel/octree.h"
+#include "common/set/set_octree.h"
 #include "common/set/tracer.h"
 
 namespace setmpi {
@@ -21,6 +22,29 @@ std::unique_ptr<Accelerator> MakeAccelerator(const Scene& scene, const AccelSett
                            {"octree_max_depth", uint64_t(st.maxDepth)},
                            {"octree_references", st.refs}};
             return octree;
+        }
+        case AccelKind::kSetOctree: {
+            OctreeOptions tree = settings.octree;
+            tree.bucketSize = settings.setOctreeBucket;
+            auto both = std::make_unique<SetOctree>(scene, settings.set, tree);
+            const OctreeStats& st = both->Tree().Stats();
+            facts.extra = {{"octree_nodes", st.nodes},
+                           {"octree_leaves", st.leaves},
+                           {"octree_empty_leaves", st.emptyLeaves},
+                           {"octree_max_depth", uint64_t(st.maxDepth)},
+                           {"octree_references", st.refs},
+                           {"set_octree_spread_objects", both->Spread().size()}};
+            // Per level: its leaves, how many are blank, the objects of its SETs, their bytes.
+            const std::vector<SetOctree::Level>& levels = both->Levels();
+            for (size_t d = 0; d < levels.size(); ++d) {
+                const std::string at = "set_octree_level" + std::to_string(d) + "_";
+                facts.extra.push_back({at + "leaves", levels[d].leaves});
+                facts.extra.push_back({at + "blank_leaves", levels[d].blankLeaves});
+                facts.extra.push_back({at + "set_leaves", levels[d].setLeaves});
+                facts.extra.push_back({at + "references", levels[d].references});
+                facts.extra.push_back({at + "bytes", levels[d].setBytes});
+            }
+            return both;
         }
         case AccelKind::kSet: {
             auto set = std::make_unique<SetTracer>(scene, settings.set);
@@ -48,6 +72,10 @@ size_t EstimateAcceleratorBytes(const Scene& scene, const AccelSettings& setting
         case AccelKind::kOctree:
             return EstimateOctreeBytes(scene, settings.octree, settings.maxMemoryBytes);
         case AccelKind::kSet: return EstimateSetBytes(scene, settings.set);
+        case AccelKind::kSetOctree:
+            // Objects that straddle leaves are in several SETs: twice one SET, as a guess.
+            return 2 * EstimateSetBytes(scene, settings.set) +
+                   EstimateOctreeBytes(scene, settings.octree, settings.maxMemoryBytes);
     }
     return 0;
 }

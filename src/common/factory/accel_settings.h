@@ -9,12 +9,15 @@
 
 namespace setmpi {
 
-enum class AccelKind { kSet, kOctree, kClassical };
+enum class AccelKind { kSet, kOctree, kClassical, kSetOctree };
 
 struct AccelSettings {
     AccelKind kind = AccelKind::kSet;
     SetOptions set;
     OctreeOptions octree;
+    // --accel set-octree (8.4): the octree splits while a node holds more than this many
+    // objects (its height and smallest voxel are the octree's).
+    int setOctreeBucket = 512;
     uint64_t maxMemoryBytes = 0;  // the octree's estimate stops counting above this
 };
 

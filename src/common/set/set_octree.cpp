@@ -1,0 +1,142 @@
+#include "common/set/set_octree.h"
+
+#include "common/accel/octree_walk.h"
+#include "common/geometry/primitives.h"
+
+namespace setmpi {
+
+Scene SubScene(const Scene& scene, const uint32_t* ids, size_t n) {
+    Scene sub;
+    sub.path = scene.path;
+    sub.origin = scene.origin;
+    sub.prims.reserve(n);
+    sub.primBounds.reserve(n);
+    for (size_t k = 0; k < n; ++k) {
+        const uint32_t id = ids[k];
+        PrimRef ref = scene.prims[id];
+        switch (ref.kind) {
+            case PrimKind::kSphere:
+                sub.spheres.push_back(scene.spheres[ref.index]);
+                ref.index = uint32_t(sub.spheres.size() - 1);
+                break;
+            case PrimKind::kTriangle:
+                sub.triangles.push_back(scene.triangles[ref.index]);
+                ref.index = uint32_t(sub.triangles.size() - 1);
+                break;
+            case PrimKind::kPolygon: {
+                Polygon p = scene.polygons[ref.index];
+                const uint32_t first = uint32_t(sub.polygonVertices.size());
+                sub.polygonVertices.insert(sub.polygonVertices.end(),
+                                           scene.polygonVertices.begin() + p.firstVertex,
+                                           scene.polygonVertices.begin() + p.firstVertex + p.nVertices);
+                p.firstVertex = first;
+                sub.polygons.push_back(p);
+                ref.index = uint32_t(sub.polygons.size() - 1);
+                break;
+            }
+            case PrimKind::kCone:
+                sub.cones.push_back(scene.cones[ref.index]);
+                ref.index = uint32_t(sub.cones.size() - 1);
+                break;
+        }
+        ref.material = 0;
+        sub.prims.push_back(ref);
+        sub.primBounds.push_back(scene.primBounds[id]);
+        if (ref.flags & kDegenerate) {
+            ++sub.nDegenerate;
+        } else {
+            sub.bounds.Extend(scene.primBounds[id]);
+        }
+    }
+    return sub;
+}
+
+SetOctree::SetOctree(const Scene& scene, const SetOptions& set, const OctreeOptions& octree)
+    : scene_(scene), octree_(scene, octree) {
+    leafOfNode_.assign(octree_.NumNodes(), -1);
+    std::vector<uint32_t> leavesOf(scene.NumPrims(), 0);
+    octree_.ForEachLeaf([&](uint32_t, int, const uint32_t* ids, uint32_t count) {
+        for (uint32_t k = 0; k < count; ++k) ++leavesOf[ids[k]];
+    });
+    for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
+        if (leavesOf[id] > kSpreadLeaves) spread_.push_back(id);
+    }
+    std::vector<uint32_t> mine;
+    octree_.ForEachLeaf([&](uint32_t node, int depth, const uint32_t* all, uint32_t nAll) {
+        mine.clear();
+        for (uint32_t k = 0; k < nAll; ++k) {
+            if (leavesOf[all[k]] <= kSpreadLeaves) mine.push_back(all[k]);
+        }
+        const uint32_t* ids = mine.data();
+        const uint32_t count = uint32_t(mine.size());
+        if (levels_.size() <= size_t(depth)) levels_.resize(size_t(depth) + 1);
+        Level& level = levels_[size_t(depth)];
+        ++level.leaves;
+        level.blankLeaves += nAll == 0;
+        if (count == 0) return;  // blank, or only spread objects: no SET
+        auto leaf = std::make_unique<Leaf>();
+        leaf->sceneIds.assign(ids, ids + count);  // in id order (the octree keeps it)
+        leaf->scene = SubScene(scene, ids, count);
+        leaf->set = std::make_unique<SetTracer>(leaf->scene, set);
+        ++level.setLeaves;
+        level.references += count;
+        level.setBytes += leaf->set->Bytes() + leaf->sceneIds.size() * sizeof(uint32_t) +
+                          leaf->scene.prims.size() * (sizeof(PrimRef) + sizeof(Aabb));
+        leafOfNode_[node] = int32_t(leaves_.size());
+        leaves_.push_back(std::move(leaf));
+    });
+}
+
+Hit SetOctree::Intersect(const Ray& ray, TraceContext& ctx) const {
+    Hit best;
+    for (const uint32_t id : spread_) {
+        ++ctx.counters.attempted;
+        float t;
+        if (IntersectPrimitive(scene_, id, ray, t)) {
+            ++ctx.counters.testHits;
+            if (Closer(t, int32_t(id), best)) best = Hit{t, int32_t(id)};
+        }
+    }
+    // A leaf's SET counts a ray per query; the walk counts this one ray.
+    const uint64_t rays = ctx.counters.rays;
+    octree_.WalkLeaves<false>(ray, ctx, best, [&](uint32_t node, const Octree::Node&, Hit& b) {
+        const int32_t k = leafOfNode_[node];
+        if (k < 0) return false;
+        const Leaf& leaf = *leaves_[size_t(k)];
+        const Hit h = leaf.set->Intersect(ray, ctx);
+        if (!h.Valid()) return false;
+        const int32_t id = int32_t(leaf.sceneIds[size_t(h.primId)]);
+        if (Closer(h.t, id, b)) b = Hit{h.t, id};
+        return true;
+    });
+    ctx.counters.rays = rays + 1;
+    return best;
+}
+
+bool SetOctree::Occluded(const Ray& ray, TraceContext& ctx) const {
+    for (const uint32_t id : spread_) {
+        ++ctx.counters.attempted;
+        float t;
+        if (IntersectPrimitive(scene_, id, ray, t)) {
+            ++ctx.counters.testHits;
+            ++ctx.counters.rays;
+            return true;
+        }
+    }
+    Hit unused;
+    const uint64_t rays = ctx.counters.rays;
+    const bool any = octree_.WalkLeaves<true>(ray, ctx, unused, [&](uint32_t node, const Octree::Node&, Hit&) {
+        const int32_t k = leafOfNode_[node];
+        return k >= 0 && leaves_[size_t(k)]->set->Occluded(ray, ctx);
+    });
+    ctx.counters.rays = rays + 1;
+    return any;
+}
+
+size_t SetOctree::Bytes() const {
+    size_t bytes = octree_.Bytes() + (leafOfNode_.size() + spread_.size()) * sizeof(int32_t);
+    for (const Level& level : levels_) bytes += level.setBytes;
+    return bytes;
+}
+
+}  // namespace setmpi
