@@ -1,5 +1,8 @@
 #include "common/set/set_octree.h"
 
+#include <atomic>
+#include <thread>
+
 #include "common/accel/octree_walk.h"
 #include "common/geometry/primitives.h"
 
@@ -51,8 +54,17 @@ Scene SubScene(const Scene& scene, const uint32_t* ids, size_t n) {
     return sub;
 }
 
-SetOctree::SetOctree(const Scene& scene, const SetOptions& set, const OctreeOptions& octree)
+SetOctree::SetOctree(const Scene& scene, const SetOptions& options, const OctreeOptions& octree)
     : scene_(scene), octree_(scene, octree) {
+    // Every leaf's SET on the whole scene's scale: an eye ray is as far from a small leaf as
+    // from the scene, and on the leaf's own scale its tolerance would outgrow the bricks'
+    // margin (such rays take the slice walk, built on first use: 40x slower on a 1 M terrain).
+    SetOptions set = options;
+    const Vec3 e = scene.bounds.Empty() ? Vec3(0.0f) : scene.bounds.Extent();
+    set.minScale = std::max(set.minScale, std::max(e.x, std::max(e.y, e.z)));
+    // --brick-grid auto builds both grids and traces a sample through each: per leaf, that
+    // was most of the build. A leaf is a small part of the scene: the coarse grid.
+    if (set.brickGrid == BrickGrid::kAuto) set.brickGrid = BrickGrid::kCoarse;
     leafOfNode_.assign(octree_.NumNodes(), -1);
     std::vector<uint32_t> leavesOf(scene.NumPrims(), 0);
     octree_.ForEachLeaf([&](uint32_t, int, const uint32_t* ids, uint32_t count) {
@@ -61,30 +73,44 @@ SetOctree::SetOctree(const Scene& scene, const SetOptions& set, const OctreeOpti
     for (uint32_t id = 0; id < scene.NumPrims(); ++id) {
         if (leavesOf[id] > kSpreadLeaves) spread_.push_back(id);
     }
-    std::vector<uint32_t> mine;
+    // The leaves with objects of their own get a SET each, built on --threads threads (one
+    // leaf a thread at a time; a leaf's SET is the same whichever thread builds it).
+    std::vector<uint32_t> depthOf;
     octree_.ForEachLeaf([&](uint32_t node, int depth, const uint32_t* all, uint32_t nAll) {
-        mine.clear();
-        for (uint32_t k = 0; k < nAll; ++k) {
-            if (leavesOf[all[k]] <= kSpreadLeaves) mine.push_back(all[k]);
-        }
-        const uint32_t* ids = mine.data();
-        const uint32_t count = uint32_t(mine.size());
         if (levels_.size() <= size_t(depth)) levels_.resize(size_t(depth) + 1);
         Level& level = levels_[size_t(depth)];
         ++level.leaves;
         level.blankLeaves += nAll == 0;
-        if (count == 0) return;  // blank, or only spread objects: no SET
         auto leaf = std::make_unique<Leaf>();
-        leaf->sceneIds.assign(ids, ids + count);  // in id order (the octree keeps it)
-        leaf->scene = SubScene(scene, ids, count);
-        leaf->set = std::make_unique<SetTracer>(leaf->scene, set);
-        ++level.setLeaves;
-        level.references += count;
-        level.setBytes += leaf->set->Bytes() + leaf->sceneIds.size() * sizeof(uint32_t) +
-                          leaf->scene.prims.size() * (sizeof(PrimRef) + sizeof(Aabb));
+        for (uint32_t k = 0; k < nAll; ++k) {
+            if (leavesOf[all[k]] <= kSpreadLeaves) leaf->sceneIds.push_back(all[k]);  // id order
+        }
+        if (leaf->sceneIds.empty()) return;  // blank, or only spread objects: no SET
         leafOfNode_[node] = int32_t(leaves_.size());
         leaves_.push_back(std::move(leaf));
+        depthOf.push_back(uint32_t(depth));
     });
+    set.buildThreads = 1;
+    std::atomic<size_t> next{0};
+    auto build = [&] {
+        for (size_t k; (k = next.fetch_add(1)) < leaves_.size();) {
+            Leaf& leaf = *leaves_[k];
+            leaf.scene = SubScene(scene, leaf.sceneIds.data(), leaf.sceneIds.size());
+            leaf.set = std::make_unique<SetTracer>(leaf.scene, set);
+        }
+    };
+    std::vector<std::thread> workers;
+    for (int t = 1; t < std::max(1, options.buildThreads); ++t) workers.emplace_back(build);
+    build();
+    for (std::thread& w : workers) w.join();
+    for (size_t k = 0; k < leaves_.size(); ++k) {
+        const Leaf& leaf = *leaves_[k];
+        Level& level = levels_[depthOf[k]];
+        ++level.setLeaves;
+        level.references += leaf.sceneIds.size();
+        level.setBytes += leaf.set->Bytes() + leaf.sceneIds.size() * sizeof(uint32_t) +
+                          leaf.scene.prims.size() * (sizeof(PrimRef) + sizeof(Aabb));
+    }
 }
 
 Hit SetOctree::Intersect(const Ray& ray, TraceContext& ctx) const {

@@ -25,7 +25,7 @@ namespace setmpi {
 class SetOctree : public Accelerator {
 public:
     // Keeps a reference to `scene`. Throws UsageError for bad octree options.
-    SetOctree(const Scene& scene, const SetOptions& set, const OctreeOptions& octree);
+    SetOctree(const Scene& scene, const SetOptions& options, const OctreeOptions& octree);
 
     std::string Name() const override { return "set-octree"; }
     Hit Intersect(const Ray& ray, TraceContext& ctx) const override;

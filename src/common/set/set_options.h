@@ -62,6 +62,11 @@ struct SetOptions {
     int blankMaxDepth = 14;      // of the octree over slice indices
     size_t blankNodesPerObject = 64;  // node budget of that octree, so thin wide extents
                                       // (a ground plane) cannot make it explode
+    // The least scale (SetStructure::Scale) of the structure's tolerances and margins: a SET
+    // over part of a scene (an octree leaf's, set/set_octree.h) takes the whole scene's, so its
+    // bricks serve the rays the whole scene's would (a ray's point tolerance grows with its
+    // distance from the scene's frame, not from the leaf). 0: the structure's own box.
+    float minScale = 0.0f;
 };
 
 }  // namespace setmpi

@@ -267,7 +267,7 @@ SetStructure::SetStructure(const Scene& scene, const SetOptions& options, DeferS
     box_ = scene.bounds;
     if (box_.Empty()) box_ = Aabb{Vec3(-1.0f), Vec3(1.0f)};
     const Vec3 e = box_.Extent();
-    scale_ = std::max(std::max(e.x, e.y), std::max(e.z, 1e-30f));
+    scale_ = std::max(std::max(std::max(e.x, e.y), std::max(e.z, 1e-30f)), options.minScale);
     // The structure's box holds every inflated face.
     for (int a = 0; a < 3; ++a) {
         box_.lo[a] = InflateLo(box_.lo[a]);
