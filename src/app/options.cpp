@@ -170,6 +170,22 @@ const std::vector<OptionSpec>& Specs() {
              else if (v == "varying") o.accel.set.sizing = CellSizing::kVarying;
              else Bad(n, v, "count, fixed or varying");
          }},
+        {"--cell-store", "array|list|quadtree", "array",
+         "SET slice walk: how a slice keeps its cells' object lists (8.5): an offset per cell; "
+         "one list per slice (an alias: exactly --cell-size count --cells 1); or a quadtree "
+         "over the cells that stops where they are all empty or one cell is left",
+         [](Options& o, auto& n, auto& v) {
+             o.accel.set.cellStore = CellStore::kArray;
+             if (v == "list") {
+                 o.accel.set.sizing = CellSizing::kCount;
+                 o.accel.set.cellsU = o.accel.set.cellsV = 1;
+             } else if (v == "quadtree") {
+                 o.accel.set.cellStore = CellStore::kQuadtree;
+             } else if (v != "array") {
+                 Bad(n, v, "array, list or quadtree");
+             }
+             o.cellStoreList = v == "list";
+         }},
         {"--walk", "bricks|slices", "bricks",
          "SET traversal: the slices' faces gathered into boxes (fast), or slice by slice (5.4.3)",
          [](Options& o, auto& n, auto& v) {
@@ -649,6 +665,21 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     }
     if (options.render.adaptive > 0.0f && options.render.spp < 5) {
         throw UsageError("--adaptive needs --spp 5 or more (it looks at 4 samples first)");
+    }
+    const bool cellStoreGiven =
+        std::find(given.begin(), given.end(), "--cell-store") != given.end();
+    if (cellStoreGiven && (options.cellStoreList || options.accel.set.cellStore != CellStore::kArray) &&
+        options.accel.set.walk != SetWalk::kSlices) {
+        throw UsageError("--cell-store list or quadtree shapes the slice walk's cells: add --walk "
+                         "slices (the brick walk reads faces by box)");
+    }
+    if (options.cellStoreList) {
+        for (const char* sizing : {"--cells", "--cell-size"}) {
+            if (std::find(given.begin(), given.end(), sizing) != given.end()) {
+                throw UsageError(std::string("--cell-store list is --cell-size count --cells 1: "
+                                             "not with ") + sizing);
+            }
+        }
     }
     if ((options.accel.set.marking & kMarkNew) && options.accel.set.walk == SetWalk::kSlices) {
         throw UsageError("--marking new needs --walk bricks (the slices hold whole extents)");

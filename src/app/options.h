@@ -32,6 +32,7 @@ struct Options {
     std::string outputExr;     // default: SCENE-STEM.exr in the current folder
     std::string previewPng;    // default: beside the EXR
     bool noPreview = false;    // --preview none
+    bool cellStoreList = false;  // --cell-store list (an alias, checked against --cells)
     std::optional<PreviewEncoding> previewEncoding;  // unset: by scene kind (PreviewEncodingOf)
     std::string hitsPath;      // --hits
     std::string statsPath;     // --stats

@@ -24,6 +24,7 @@ struct TraceCounters {
     uint64_t blankJumps = 0;     // SET: blank volumes bypassed (5.5.3)
     uint64_t skippedSlices = 0;  // SET: crossings of empty cells skipped
     uint64_t rejectedByFace = 0; // SET: listed in the cell, but the crossing misses the face
+    uint64_t cellLevels = 0;     // SET slice walk, --cell-store quadtree: quadtree levels descended
 
     TraceCounters& operator+=(const TraceCounters& o) {
         rays += o.rays;
@@ -35,6 +36,7 @@ struct TraceCounters {
         blankJumps += o.blankJumps;
         skippedSlices += o.skippedSlices;
         rejectedByFace += o.rejectedByFace;
+        cellLevels += o.cellLevels;
         return *this;
     }
 };

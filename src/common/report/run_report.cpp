@@ -39,6 +39,7 @@ const StatDef<TraceCounters> kKindStats[] = {
     {"blank_jumps", ReadMember<&TraceCounters::blankJumps>},
     {"skipped_slices", ReadMember<&TraceCounters::skippedSlices>},
     {"rejected_by_face", ReadMember<&TraceCounters::rejectedByFace>},
+    {"cell_levels", ReadMember<&TraceCounters::cellLevels>},
     {"objects_per_ray",
      [](const TraceCounters& c) -> StatValue { return Ratio(double(c.attempted), double(c.rays)); }},
 };

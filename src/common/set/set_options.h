@@ -42,6 +42,12 @@ enum class SetBudget {
     kBytes,  // the fastest bricks under SetOptions::budgetBytes for the whole structure
 };
 
+// How a slice keeps its cells' object lists (dissertation 8.5, --cell-store): an offset per
+// cell (the prototype's array), or a quadtree over the cell grid that stops where a rectangle's
+// cells are all empty or it is one cell (--cell-store list, 8.5's slice-object-lists, is the
+// array with one cell a slice: --cell-size count --cells 1).
+enum class CellStore : uint8_t { kArray, kQuadtree };
+
 struct SetOptions {
     SetWalk walk = SetWalk::kBricks;
     BrickGrid brickGrid = BrickGrid::kAuto;
@@ -49,6 +55,7 @@ struct SetOptions {
     CellSizing sizing = CellSizing::kVarying;
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
+    CellStore cellStore = CellStore::kArray;
     bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
     bool packets = kPacketsByDefault;  // brick walk: coherent rays in packets (set/packets/walk.h)
     // A column index per axis: a grid of columns across the slices, each listing the slices

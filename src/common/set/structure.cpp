@@ -692,6 +692,57 @@ void SetStructure::MarkBlankFaces(const std::vector<uint8_t>* only) {
     }
 }
 
+namespace {
+
+// Node `at` of the quadtree over [i0, i1) x [j0, j1) of the array's offsets `start`; `compact`
+// numbers the non-empty cells.
+void FillQuad(Slice& s, const std::vector<uint32_t>& start, const std::vector<uint32_t>& compact,
+              size_t at, uint32_t i0, uint32_t i1, uint32_t j0, uint32_t j1) {
+    bool any = false;
+    for (uint32_t j = j0; j < j1 && !any; ++j) {
+        for (uint32_t i = i0; i < i1 && !any; ++i) {
+            const size_t c = size_t(j) * s.grid.nu + i;
+            any = start[c] != start[c + 1];
+        }
+    }
+    if (!any) {
+        s.quad[at] = Slice::kQuadLeaf | Slice::kQuadEmpty;
+        return;
+    }
+    if (i1 - i0 == 1 && j1 - j0 == 1) {
+        s.quad[at] = Slice::kQuadLeaf | compact[size_t(j0) * s.grid.nu + i0];
+        return;
+    }
+    const uint32_t first = uint32_t(s.quad.size());
+    s.quad.resize(first + 4);
+    s.quad[at] = first;
+    const uint32_t im = Slice::QuadSplit(i0, i1), jm = Slice::QuadSplit(j0, j1);
+    FillQuad(s, start, compact, first + 0, i0, im, j0, jm);
+    FillQuad(s, start, compact, first + 1, im, i1, j0, jm);
+    FillQuad(s, start, compact, first + 2, i0, im, jm, j1);
+    FillQuad(s, start, compact, first + 3, im, i1, jm, j1);
+}
+
+}  // namespace
+
+void SetStructure::BuildQuadtree(Slice& s) {
+    // The lists stay where they are (empty cells take no room in ids): only the offsets
+    // change, to those of the non-empty cells, which the quadtree's leaves name.
+    const std::vector<uint32_t> start = std::move(s.cellStart);
+    const size_t nCells = s.grid.NumCells();
+    std::vector<uint32_t> compact(nCells, 0);
+    s.cellStart.clear();
+    for (size_t c = 0; c < nCells; ++c) {
+        if (start[c] == start[c + 1]) continue;
+        compact[c] = uint32_t(s.cellStart.size());
+        s.cellStart.push_back(start[c]);
+    }
+    s.cellStart.push_back(start[nCells]);
+    s.quad.assign(1, 0);
+    FillQuad(s, start, compact, 0, 0, s.grid.nu, 0, s.grid.nv);
+    s.quad.shrink_to_fit();
+}
+
 void SetStructure::BuildSliceCells(Slice& s) const {
     const int a = s.axis, u = AxisU(a), v = AxisV(a);
     std::sort(s.entries.begin(), s.entries.end(),
@@ -772,6 +823,7 @@ void SetStructure::BuildSliceCells(Slice& s) const {
     }
     // Every cell filled exactly to where the next begins.
     for (size_t c = 0; c < nCells; ++c) DCHECK_EQ(fill[c], s.cellStart[c + 1]);
+    if (options_.cellStore == CellStore::kQuadtree) BuildQuadtree(s);
 }
 
 void SetStructure::RebuildIndex() {
@@ -786,8 +838,13 @@ void SetStructure::UpdateStats() {
         stats_.slices[a] = slices_[a].size();
         for (const Slice& s : slices_[a]) {
             stats_.cells += s.grid.NumCells();
-            for (size_t c = 0; c < s.grid.NumCells(); ++c) {
-                stats_.emptyCells += s.cellStart[c] == s.cellStart[c + 1];
+            uint64_t levels = 0;
+            for (uint32_t j = 0; j < s.grid.nv; ++j) {
+                for (uint32_t i = 0; i < s.grid.nu; ++i) {
+                    uint32_t begin, end;
+                    s.CellRange(i, j, begin, end, levels);
+                    stats_.emptyCells += begin == end;
+                }
             }
             stats_.entries += s.entries.size();
             stats_.references += s.ids.size();

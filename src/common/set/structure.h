@@ -71,7 +71,9 @@ struct Slice {
     float position = 0;
     CellGrid grid;
     std::vector<SliceEntry> entries;  // what was marked here, kept for rebuilding
-    std::vector<uint32_t> cellStart;  // NumCells() + 1 offsets into ids
+    // NumCells() + 1 offsets into ids; with the quadtree store the offsets of the non-empty
+    // cells only (in cell order), which the quadtree's leaves index.
+    std::vector<uint32_t> cellStart;
     std::vector<uint32_t> ids;        // object ids, cell by cell, ascending within a cell
     std::vector<uint8_t> marks;       // beside ids
     std::vector<uint32_t> entryOf;    // beside ids: the entry (face) that put the id there
@@ -83,10 +85,45 @@ struct Slice {
     std::vector<uint32_t> blankIds;
     std::vector<uint32_t> blankStartDown;  // boxes whose upper face is here
     std::vector<uint32_t> blankIdsDown;
+    // --cell-store quadtree: the quadtree over the cell grid (empty with the array). Node k
+    // is quad[k]: a leaf (kQuadLeaf set) holds the index of a non-empty cell's offsets, or
+    // kQuadEmpty; an internal node the index of its four children, which split its rectangle
+    // of cells [i0, i1) x [j0, j1) at QuadSplit along u and v, in the order (low u, low v),
+    // (high u, low v), (low u, high v), (high u, high v).
+    std::vector<uint32_t> quad;
+    static constexpr uint32_t kQuadLeaf = 0x80000000u, kQuadEmpty = 0x7fffffffu;
+    static uint32_t QuadSplit(uint32_t lo, uint32_t hi) { return hi - lo > 1 ? (lo + hi) / 2 : hi; }
+
+    // The object list of cell (i, j) as [begin, end) into ids; `levels` grows by the quadtree
+    // levels descended to find it (none with the array).
+    void CellRange(uint32_t i, uint32_t j, uint32_t& begin, uint32_t& end, uint64_t& levels) const {
+        if (quad.empty()) {
+            const size_t c = size_t(j) * grid.nu + i;
+            begin = cellStart[c];
+            end = cellStart[c + 1];
+            return;
+        }
+        uint32_t i0 = 0, i1 = grid.nu, j0 = 0, j1 = grid.nv, node = quad[0];
+        while (!(node & kQuadLeaf)) {
+            const uint32_t im = QuadSplit(i0, i1), jm = QuadSplit(j0, j1);
+            const bool hiU = i >= im, hiV = j >= jm;
+            (hiU ? i0 : i1) = im;
+            (hiV ? j0 : j1) = jm;
+            node = quad[node + uint32_t(hiU) + 2 * uint32_t(hiV)];
+            ++levels;
+        }
+        const uint32_t k = node & ~kQuadLeaf;
+        if (k == kQuadEmpty) {
+            begin = end = 0;
+        } else {
+            begin = cellStart[k];
+            end = cellStart[k + 1];
+        }
+    }
 
     size_t Bytes() const {
         return sizeof(Slice) + entries.size() * sizeof(SliceEntry) +
-               cellStart.size() * sizeof(uint32_t) + 2 * ids.size() * sizeof(uint32_t) +
+               (cellStart.size() + quad.size()) * sizeof(uint32_t) + 2 * ids.size() * sizeof(uint32_t) +
                marks.size() + (blankStart.size() + blankIds.size() + blankStartDown.size() +
                                blankIdsDown.size()) * sizeof(uint32_t);
     }
@@ -205,6 +242,9 @@ public:
     // The relative tolerance of the slice planes: a face is moved outward by this fraction
     // of (|coordinate| + the scene's size), so float hit points never fall outside it.
     static constexpr float kFaceRel = 2e-6f;
+
+    // --cell-store quadtree: the slice's offsets per cell become a quadtree (Slice::quad).
+    static void BuildQuadtree(Slice& s);
 
 private:
     // The slices of `ids` from an empty structure (the box and scale kept).

@@ -316,12 +316,13 @@ bool SetTracer::WalkSlices(const Ray& ray, TraceContext& ctx, const Hit& best, f
             const bool multiCell = i0 != i1 || j0 != j1;
             for (uint32_t j = j0; j <= j1; ++j) {
                 for (uint32_t i = i0; i <= i1; ++i) {
-                    const size_t c = size_t(j) * g.nu + i;
+                    uint32_t begin, end;
+                    slice.CellRange(i, j, begin, end, ctx.counters.cellLevels);
                     if (ctx.walkLog) {
                         Log(ctx.walkLog, "    cell (%u, %u) of %ux%u: %u objects", i, j, g.nu, g.nv,
-                            slice.cellStart[c + 1] - slice.cellStart[c]);
+                            end - begin);
                     }
-                    for (uint32_t q = slice.cellStart[c]; q < slice.cellStart[c + 1]; ++q) {
+                    for (uint32_t q = begin; q < end; ++q) {
                         // The face itself, not just its cells: a crossing outside the face
                         // (beyond the tolerance) does not enter the extent there.
                         const SliceEntry& f = slice.entries[slice.entryOf[q]];
