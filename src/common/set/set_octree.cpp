@@ -7,6 +7,16 @@
 #include "common/geometry/primitives.h"
 
 namespace setmpi {
+namespace {
+
+// Appends x to v; returns its index there.
+template <typename T>
+uint32_t Append(std::vector<T>& v, const T& x) {
+    v.push_back(x);
+    return uint32_t(v.size() - 1);
+}
+
+}  // namespace
 
 Scene SubScene(const Scene& scene, const uint32_t* ids, size_t n) {
     Scene sub;
@@ -18,29 +28,19 @@ Scene SubScene(const Scene& scene, const uint32_t* ids, size_t n) {
         const uint32_t id = ids[k];
         PrimRef ref = scene.prims[id];
         switch (ref.kind) {
-            case PrimKind::kSphere:
-                sub.spheres.push_back(scene.spheres[ref.index]);
-                ref.index = uint32_t(sub.spheres.size() - 1);
-                break;
+            case PrimKind::kSphere: ref.index = Append(sub.spheres, scene.spheres[ref.index]); break;
             case PrimKind::kTriangle:
-                sub.triangles.push_back(scene.triangles[ref.index]);
-                ref.index = uint32_t(sub.triangles.size() - 1);
+                ref.index = Append(sub.triangles, scene.triangles[ref.index]);
                 break;
             case PrimKind::kPolygon: {
                 Polygon p = scene.polygons[ref.index];
-                const uint32_t first = uint32_t(sub.polygonVertices.size());
-                sub.polygonVertices.insert(sub.polygonVertices.end(),
-                                           scene.polygonVertices.begin() + p.firstVertex,
-                                           scene.polygonVertices.begin() + p.firstVertex + p.nVertices);
-                p.firstVertex = first;
-                sub.polygons.push_back(p);
-                ref.index = uint32_t(sub.polygons.size() - 1);
+                const auto from = scene.polygonVertices.begin() + p.firstVertex;
+                p.firstVertex = uint32_t(sub.polygonVertices.size());
+                sub.polygonVertices.insert(sub.polygonVertices.end(), from, from + p.nVertices);
+                ref.index = Append(sub.polygons, p);
                 break;
             }
-            case PrimKind::kCone:
-                sub.cones.push_back(scene.cones[ref.index]);
-                ref.index = uint32_t(sub.cones.size() - 1);
-                break;
+            case PrimKind::kCone: ref.index = Append(sub.cones, scene.cones[ref.index]); break;
         }
         ref.material = 0;
         sub.prims.push_back(ref);
@@ -113,16 +113,24 @@ SetOctree::SetOctree(const Scene& scene, const SetOptions& options, const Octree
     }
 }
 
-Hit SetOctree::Intersect(const Ray& ray, TraceContext& ctx) const {
-    Hit best;
+template <bool kAnyHit>
+bool SetOctree::TestSpread(const Ray& ray, TraceContext& ctx, Hit& best) const {
+    bool any = false;
     for (const uint32_t id : spread_) {
         ++ctx.counters.attempted;
         float t;
-        if (IntersectPrimitive(scene_, id, ray, t)) {
-            ++ctx.counters.testHits;
-            if (Closer(t, int32_t(id), best)) best = Hit{t, int32_t(id)};
-        }
+        if (!IntersectPrimitive(scene_, id, ray, t)) continue;
+        ++ctx.counters.testHits;
+        any = true;
+        if constexpr (kAnyHit) return true;
+        if (Closer(t, int32_t(id), best)) best = Hit{t, int32_t(id)};
     }
+    return any;
+}
+
+Hit SetOctree::Intersect(const Ray& ray, TraceContext& ctx) const {
+    Hit best;
+    TestSpread<false>(ray, ctx, best);
     // A leaf's SET counts a ray per query; the walk counts this one ray.
     const uint64_t rays = ctx.counters.rays;
     octree_.WalkLeaves<false>(ray, ctx, best, [&](uint32_t node, const Octree::Node&, Hit& b) {
@@ -140,16 +148,11 @@ Hit SetOctree::Intersect(const Ray& ray, TraceContext& ctx) const {
 }
 
 bool SetOctree::Occluded(const Ray& ray, TraceContext& ctx) const {
-    for (const uint32_t id : spread_) {
-        ++ctx.counters.attempted;
-        float t;
-        if (IntersectPrimitive(scene_, id, ray, t)) {
-            ++ctx.counters.testHits;
-            ++ctx.counters.rays;
-            return true;
-        }
-    }
     Hit unused;
+    if (TestSpread<true>(ray, ctx, unused)) {
+        ++ctx.counters.rays;
+        return true;
+    }
     const uint64_t rays = ctx.counters.rays;
     const bool any = octree_.WalkLeaves<true>(ray, ctx, unused, [&](uint32_t node, const Octree::Node&, Hit&) {
         const int32_t k = leafOfNode_[node];

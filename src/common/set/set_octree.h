@@ -56,6 +56,10 @@ private:
         std::unique_ptr<SetTracer> set;
     };
 
+    // Tests the spread objects (kAnyHit: until one hits), keeping the nearest hit in best.
+    template <bool kAnyHit>
+    bool TestSpread(const Ray& ray, TraceContext& ctx, Hit& best) const;
+
     const Scene& scene_;
     Octree octree_;
     std::vector<int32_t> leafOfNode_;  // octree node -> index into leaves_, -1 if blank
