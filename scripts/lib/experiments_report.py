@@ -21,6 +21,9 @@ PARTS = [
     ("load.md", "Load distribution over the AUs",
      "Where does the load go with consecutive and k-interleaved slice storage, 1 to 8 AUs, and "
      "which storage should a user pick?"),
+    ("variants.md", "Chapter 8's variants, built and measured",
+     "Do the variants the dissertation proposes and never ran (8.5's slice-object-lists and "
+     "quadtrees, 8.6's intersection tree, 8.8's unmarking) do what it expects?"),
     ("peers.md", "Peers: SET against Embree, the octree and brute force",
      "How fast is SET on primary rays next to what a user would pick instead?"),
 ]

@@ -29,6 +29,8 @@ void Node::Dispatch(std::vector<char> m) {
             ++forwardedForController_;
             break;
         case kMsgListReply: need(pu_, "PU"); pu_->OnReply(m); break;
+        case kMsgTestJob: need(pu_, "PU"); pu_->OnTestJob(m); break;
+        case kMsgTestResult: need(pu_, "PU"); pu_->OnTestResult(m); break;
         case kMsgResults: need(host_, "host"); host_->OnResults(m); break;
         case kMsgBandResults: need(host_, "host"); host_->OnBandResults(m); break;
         case kMsgStop: stopped_ = true; break;

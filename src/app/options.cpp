@@ -186,6 +186,15 @@ const std::vector<OptionSpec>& Specs() {
              }
              o.cellStoreList = v == "list";
          }},
+        {"--repeat-check", "mailbox|unmark", "mailbox",
+         "SET slice walk: how a ray skips an object it has tested: a stamp per object (5.4.2), "
+         "or by deleting it from the ray's scratch copy of the slices' object lists, copied "
+         "back after the ray (8.8's unmarking; `avoided` then counts the deleted entries met)",
+         [](Options& o, auto& n, auto& v) {
+             if (v == "mailbox") o.accel.set.repeatCheck = RepeatCheck::kMailbox;
+             else if (v == "unmark") o.accel.set.repeatCheck = RepeatCheck::kUnmark;
+             else Bad(n, v, "mailbox or unmark");
+         }},
         {"--walk", "bricks|slices", "bricks",
          "SET traversal: the slices' faces gathered into boxes (fast), or slice by slice (5.4.3)",
          [](Options& o, auto& n, auto& v) {
@@ -382,6 +391,20 @@ const std::vector<OptionSpec>& Specs() {
              if (v == "cached") o.dist.scheme = Scheme::kCached;
              else if (v == "requests") o.dist.scheme = Scheme::kRequests;
              else Bad(n, v, "cached or requests");
+         }},
+        {"--intersect-tree", "P[,L]", "1",
+         "mpirun --scheme requests (8.6): a PU hands a window's candidate list longer than L "
+         "[16] to the subcube of up to P = 2^j PU ranks around it, which test it in shares and "
+         "reduce the nearest hit along the subcube's links (ties to the lower id, as "
+         "everywhere); P 1: each PU tests its own lists",
+         [](Options& o, auto& n, auto& v) {
+             const size_t comma = v.find(',');
+             const int64_t p = ParseInt(n, v.substr(0, comma), 1, 64);
+             if (p & (p - 1)) Bad(n, v, "a power of 2 up to 64, then optionally ,L");
+             o.dist.intersectTree = int(p);
+             if (comma != std::string::npos) {
+                 o.dist.intersectTreeMin = int(ParseInt(n, v.substr(comma + 1), 0, 1 << 30));
+             }
          }},
         {"--roles", "split|merged", "split",
          "mpirun: host, PUs and AUs on their own ranks (split), or every rank both PU and AU "
@@ -673,6 +696,12 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
         throw UsageError("--cell-store list or quadtree shapes the slice walk's cells: add --walk "
                          "slices (the brick walk reads faces by box)");
     }
+    if (options.accel.set.repeatCheck == RepeatCheck::kUnmark &&
+        (options.accel.set.walk != SetWalk::kSlices || options.accel.kind != AccelKind::kSet)) {
+        throw UsageError("--repeat-check unmark deletes tested objects from the slice walk's "
+                         "lists: add --walk slices, with --accel set (the brick walk and packets "
+                         "keep their mailboxes)");
+    }
     if (options.cellStoreList) {
         for (const char* sizing : {"--cells", "--cell-size"}) {
             if (std::find(given.begin(), given.end(), sizing) != given.end()) {
@@ -690,6 +719,10 @@ ParseOutcome ParseOptions(int argc, const char* const* argv, Options& options) {
     }
     if (!options.dist.modelCosts.empty() && options.dist.model != "here") {
         throw UsageError("--model-costs goes with --model here");
+    }
+    if (options.dist.intersectTree > 1 && options.dist.scheme != Scheme::kRequests) {
+        throw UsageError("--intersect-tree shares out the object lists a PU asks the AUs for: add "
+                         "--scheme requests (the cached scheme's PUs walk their own bricks)");
     }
     if (options.dist.scheme == Scheme::kCached) {
         // These shape the object-list requests, which the cached scheme's PUs never make: an

@@ -47,7 +47,9 @@ const StatDef<RankTotals> kRankStats[] = {
     {"requests_sent", ReadMember<&RankTotals::pu, &PuCounters::requests>, false},
     {"requests_local", ReadMember<&RankTotals::pu, &PuCounters::localRequests>, false},
     {"request_messages", ReadMember<&RankTotals::pu, &PuCounters::requestMessages>, false},
-    {"tests", [](const RankTotals& t) -> StatValue { return t.render.Total().attempted; }, false},
+    // With --intersect-tree a PU also makes tests for other PUs (tree_tests).
+    {"tests", [](const RankTotals& t) -> StatValue { return t.render.Total().attempted + t.pu.treeTests; },
+     false},
     {"steps", [](const RankTotals& t) -> StatValue { return StepsWalked(t); }, false},
     {"queues/input_max", ReadMember<&RankTotals::pu, &PuCounters::inputQueueMax>, false},
     {"queues/input_mean",
@@ -69,6 +71,10 @@ const StatDef<RankTotals> kRankStats[] = {
     {"box_requests", ReadMember<&RankTotals::pu, &PuCounters::boxRequests>, false},
     {"boxes_served", ReadMember<&RankTotals::au, &AuRoleCounters::store, &AuCounters::boxesServed>,
      false},
+    {"tree_jobs", ReadMember<&RankTotals::pu, &PuCounters::treeJobs>, false},
+    {"tree_candidates", ReadMember<&RankTotals::pu, &PuCounters::treeCandidates>, false},
+    {"tree_shares", ReadMember<&RankTotals::pu, &PuCounters::treeShares>, false},
+    {"tree_tests", ReadMember<&RankTotals::pu, &PuCounters::treeTests>, false},
 };
 
 }  // namespace
@@ -213,7 +219,7 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
         w.forwards = t.router.forwards;
         w.bytesForwarded = t.router.forwardBytes;
         const TraceCounters traced = t.render.Total();
-        w.tests = traced.attempted;
+        w.tests = traced.attempted + t.pu.treeTests;
         w.steps = StepsWalked(t);
         w.raysShaded = traced.rays;
         w.requestsServed = t.au.store.requests;

@@ -102,6 +102,10 @@ int RunJob(MpiSession& mpi, const Options& options) {
     const auto tStart = Clock::now();
     const bool isHost = mpi.Rank() == 0;
     mpi.SetRole(mpi.Size() == 1 ? "host+PU+AU" : (isHost ? "host" : "PU"));
+    if (mpi.Size() == 1 && options.dist.intersectTree > 1) {
+        throw UsageError("--intersect-tree shares a PU's tests with other PU ranks: run it under "
+                         "mpirun (one process tests every list itself)");
+    }
 
     // Ranks share the processors from the start (the scene's broadcast, the set-up).
     if (mpi.Size() > 1) ApplyRankScheduling(options.dist);

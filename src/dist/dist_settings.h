@@ -44,6 +44,11 @@ struct DistributedOptions {
     // halves the CPU spent waiting at the wall time of 2048 (docs/bench-mpi-inflight.md).
     int inFlight = 4096;
     int cacheCells = 0;    // PU cache of received object lists (0: the pure request scheme)
+    // --intersect-tree P[,L] (dissertation 8.6): a PU hands a window's candidate list longer
+    // than L to the subcube of up to P = 2^j PU ranks around it, which test it in shares and
+    // reduce the nearest hit along the subcube's links (1: every PU tests its own lists).
+    int intersectTree = 1;
+    int intersectTreeMin = 16;
     // --node-memory: what PARALLEL_SET may keep on one rank (0: no limit), and the preset's
     // name if one was given (ipsc1, ipsc2, ipsc860).
     uint64_t nodeMemoryBytes = 0;

@@ -22,6 +22,9 @@ enum MsgType : uint16_t {
     kMsgBoxRequest,       // PU -> AU (--cache-cells): `count` BoxRequest, cells to send whole
     kMsgBoxReply,         // AU -> PU: `count` BoxReplyEntry, then every box's FaceBlocks in order
     kMsgBandResults,      // cached PU -> host: one BandResults, then `count` points' fields
+    kMsgTestJob,          // PU -> a PU of its intersection group (--intersect-tree): one
+                          // TestJob, then its share of the candidates
+    kMsgTestResult,       // PU -> its parent in the group's reduction tree: one TestResult
 };
 
 const char* MsgTypeName(uint16_t type);
@@ -101,7 +104,30 @@ constexpr size_t BandPointBytes(bool hasCost) {
     return sizeof(int32_t) + 2 * sizeof(float) + 3 * sizeof(float) + (hasCost ? 3 * sizeof(float) : 0);
 }
 
+// --intersect-tree (dissertation 8.6): one ray's share of a window's candidates for a PU of the
+// asking PU's group (the subcube of the `bits` low rank bits around `root`) to test, and the
+// nearest hit (any hit with anyHit) of a subtree of the group, reduced toward the root along
+// the subcube's links. `ticket` names the root's waiting walk.
+struct TestJob {
+    uint32_t ticket = 0;
+    int32_t root = 0;
+    uint32_t bits = 0;
+    uint32_t nCandidates = 0;
+    float o[3] = {0, 0, 0}, d[3] = {0, 0, 0};
+    float tMin = 0, tMax = 0;
+    uint32_t anyHit = 0, shadow = 0;
+};
+
+struct TestResult {
+    uint32_t ticket = 0;
+    int32_t root = 0;
+    float t = 0;
+    int32_t primId = -1;
+};
+
 static_assert(std::is_trivially_copyable_v<MsgHeader>);
+static_assert(std::is_trivially_copyable_v<TestJob>);
+static_assert(std::is_trivially_copyable_v<TestResult>);
 static_assert(std::is_trivially_copyable_v<BandResults>);
 static_assert(std::is_trivially_copyable_v<WorkRange>);
 static_assert(std::is_trivially_copyable_v<ListRequest>);

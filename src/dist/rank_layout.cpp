@@ -112,6 +112,19 @@ std::string RankLayout::Describe() const {
     return s;
 }
 
+int RankLayout::PuSubcubeBits(int rank, int maxBits) const {
+    int bits = 0;
+    while (bits < maxBits) {
+        const int next = bits + 1;
+        const int base = rank & ~((1 << next) - 1);
+        bool allPus = base + (1 << next) <= size;
+        for (int r = base; allPus && r < base + (1 << next); ++r) allPus = (roles[size_t(r)] & kRolePu) != 0;
+        if (!allPus) break;
+        bits = next;
+    }
+    return bits;
+}
+
 std::string RankLayout::DescribeSenders(const std::vector<int>& senders, int receiver,
                                         Topology topology) const {
     std::string s;

@@ -31,6 +31,10 @@ struct RankLayout {
     // that may have stopped: "1 (AU) via 3 (PU), 2 (AU)".
     std::string DescribeSenders(const std::vector<int>& senders, int receiver,
                                 Topology topology) const;
+    // --intersect-tree: the dimension j <= maxBits of the largest subcube of ranks around
+    // `rank` (those sharing its rank bits above the j low ones) in which every rank is a PU;
+    // 0 when its neighbour across bit 0 is none.
+    int PuSubcubeBits(int rank, int maxBits) const;
 };
 
 }  // namespace setmpi

@@ -136,6 +136,11 @@ bool RemoteWalk::Advance(TraceCounters& counters) {
         }
     }
     cands_.clear();
+    return NextWindow(counters);
+}
+
+bool RemoteWalk::NextWindow(TraceCounters& counters) {
+    const float limit = Limit();
     // Every face crossed up to tb has been read: a walk that reached the limit is over.
     if (tb_ >= limit) return done_ = true;
     const float width = tb_ - ta_;
@@ -144,8 +149,77 @@ bool RemoteWalk::Advance(TraceCounters& counters) {
     return done_ = FindUnits(counters);
 }
 
+namespace {
+bool ByTThenId(const Candidate& p, const Candidate& q) {
+    return p.t != q.t ? p.t < q.t : p.primId < q.primId;
+}
+}  // namespace
+
+size_t RemoteWalk::Gather() {
+    gathered_.clear();
+    gatheredRepeats_ = 0;
+    const float limit = Limit();
+    for (const Candidate& c : cands_) {
+        if (c.t > limit) continue;
+        if (std::binary_search(tested_.begin(), tested_.end(), c.primId)) {
+            ++gatheredRepeats_;
+            continue;
+        }
+        gathered_.push_back(c);
+    }
+    // Each object once, at its first entry: by id (then t), the first of each id, back in
+    // order of t.
+    std::sort(gathered_.begin(), gathered_.end(), [](const Candidate& p, const Candidate& q) {
+        return p.primId != q.primId ? p.primId < q.primId : p.t < q.t;
+    });
+    const auto last = std::unique(gathered_.begin(), gathered_.end(),
+                                  [](const Candidate& p, const Candidate& q) { return p.primId == q.primId; });
+    gatheredRepeats_ += uint64_t(gathered_.end() - last);
+    gathered_.erase(last, gathered_.end());
+    std::sort(gathered_.begin(), gathered_.end(), ByTThenId);
+    return gathered_.size();
+}
+
+bool RemoteWalk::AdvanceWith(const Hit& found, TraceCounters& counters) {
+    // Every gathered object has been decided (tested or proved a miss by its marks); the
+    // repeats left out are what the mailbox avoided.
+    counters.avoided += gatheredRepeats_;
+    for (const Candidate& c : gathered_) tested_.push_back(c.primId);
+    std::sort(tested_.begin(), tested_.end());
+    gathered_.clear();
+    cands_.clear();
+    if (found.Valid() && Closer(found.t, found.primId, best_)) best_ = found;
+    if (anyHit_ && best_.Valid()) return done_ = true;
+    return NextWindow(counters);
+}
+
+Hit RemoteWalk::TestShare(const PuSetView& v, const Ray& ray, bool anyHit, const Candidate* c,
+                          size_t n, TraceCounters& counters) {
+    Hit best;
+    SetRayFrame frame;
+    // The asking PU's frame for the same ray: the same origin, direction and tolerances.
+    if (!BeginSetRay(ray, v.box, v.scale, frame)) return best;
+    const float tEndSlack = frame.tEnd + frame.Tolerance(frame.tEnd);
+    for (size_t i = 0; i < n; ++i) {
+        const float limit = best.Valid() ? std::min(tEndSlack, best.t + frame.Tolerance(best.t)) : tEndSlack;
+        if (c[i].t > limit) break;
+        const uint32_t id = c[i].primId;
+        if (v.marks.Any() && v.marks.ProvesMiss(id, frame.o, frame.d, c[i].t, v.extents[id], v.scale)) {
+            ++counters.skippedByMarks;
+            continue;
+        }
+        ++counters.attempted;
+        float t;
+        if (!IntersectPrimitive(v.scene, id, ray, t)) continue;
+        ++counters.testHits;
+        if (Closer(t, int32_t(id), best)) best = Hit{t, int32_t(id)};
+        if (anyHit) break;
+    }
+    return best;
+}
+
 Hit TraceWithStores(const PuSetView& view, const std::vector<const FaceSource*>& stores,
-                    const Ray& ray, bool anyHit, TraceCounters& counters) {
+                    const Ray& ray, bool anyHit, TraceCounters& counters, size_t shares) {
     RemoteWalk walk;
     if (walk.Begin(view, ray, anyHit, counters)) return walk.Result();
     std::vector<Candidate> list;
@@ -157,7 +231,21 @@ Hit TraceWithStores(const PuSetView& view, const std::vector<const FaceSource*>&
                                          walk.Bricks(), list, au);
             walk.Add(list.data(), list.size());
         }
-        if (walk.Advance(counters)) break;
+        if (shares == 0) {
+            if (walk.Advance(counters)) break;
+            continue;
+        }
+        // As --intersect-tree's group: every shares-th candidate tested apart, hits reduced.
+        walk.Gather();
+        const std::vector<Candidate>& all = walk.Gathered();
+        Hit best;
+        for (size_t r = 0; r < shares; ++r) {
+            std::vector<Candidate> share;
+            for (size_t i = r; i < all.size(); i += shares) share.push_back(all[i]);
+            const Hit h = RemoteWalk::TestShare(view, ray, anyHit, share.data(), share.size(), counters);
+            if (h.Valid() && Closer(h.t, h.primId, best)) best = h;
+        }
+        if (walk.AdvanceWith(best, counters)) break;
     }
     counters.steps += au.steps;
     counters.rejectedByFace += au.rejected;

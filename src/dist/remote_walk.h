@@ -65,6 +65,7 @@ public:
     bool Bricks() const { return bricks_; }
     const SetRayFrame& Frame() const { return frame_; }
     const Ray& GetRay() const { return ray_; }
+    bool AnyHit() const { return anyHit_; }
     const std::vector<int>& Units() const { return units_; }
     // One unit's answer for the current window.
     void Add(const Candidate* candidates, size_t n) { cands_.insert(cands_.end(), candidates, candidates + n); }
@@ -74,8 +75,27 @@ public:
     // The nearest hit (any hit for an any-hit query), invalid for a miss.
     const Hit& Result() const { return best_; }
 
+    // --intersect-tree (dissertation 8.6), in place of Advance: once every unit asked has
+    // answered, Gather takes the candidates Advance would consider (entered within the limit
+    // as it stands, not tested before in this ray, each object once, at its first entry) in
+    // order of t and returns how many; they are tested elsewhere (TestShare, in shares), and
+    // AdvanceWith goes on from their nearest hit (any hit; invalid if none), as Advance would.
+    // The same hit as Advance: Advance stops at candidates entered beyond the nearest hit
+    // found, which cannot hold a nearer one (an object is hit inside its extent, so after the
+    // ray enters it); testing them too changes the tests made, not the hit.
+    size_t Gather();
+    const std::vector<Candidate>& Gathered() const { return gathered_; }
+    bool AdvanceWith(const Hit& found, TraceCounters& counters);
+    // Tests candidates of `ray` (distinct, in order of t) as Advance does, without a
+    // mailbox: their nearest hit (the first hit with anyHit), stopping at candidates entered
+    // beyond the nearest found.
+    static Hit TestShare(const PuSetView& view, const Ray& ray, bool anyHit,
+                         const Candidate* candidates, size_t n, TraceCounters& counters);
+
 private:
     bool Test(uint32_t id, float tIn, TraceCounters& counters);
+    // After a window's candidates are tested: the next window, or the end of the walk.
+    bool NextWindow(TraceCounters& counters);
     float Limit() const;
     // Sets units_ for the current window; moves on past windows no unit holds slices of.
     // True when the walk is over.
@@ -89,12 +109,16 @@ private:
     Hit best_;
     std::vector<int> units_;
     std::vector<Candidate> cands_;
+    std::vector<Candidate> gathered_;  // --intersect-tree: the window's tests to hand out
+    uint64_t gatheredRepeats_ = 0;     // and the repeats left out of them
     std::vector<uint32_t> tested_;  // the mailbox (5.5.2) of this ray: ids tested, ascending
 };
 
 // Traces a ray through units held in this process (tests, and a rank that is both PU and
-// AU): the reference the message-passing walk must equal.
+// AU): the reference the message-passing walk must equal. With `shares`, each window's
+// candidates are tested as --intersect-tree's group tests them: gathered, every shares-th one
+// tested apart, the hits reduced.
 Hit TraceWithStores(const PuSetView& view, const std::vector<const FaceSource*>& stores,
-                    const Ray& ray, bool anyHit, TraceCounters& counters);
+                    const Ray& ray, bool anyHit, TraceCounters& counters, size_t shares = 0);
 
 }  // namespace setmpi

@@ -19,6 +19,8 @@ const char* MsgTypeName(uint16_t type) {
         case kMsgBoxRequest: return "box request";
         case kMsgBoxReply: return "boxes";
         case kMsgBandResults: return "band results";
+        case kMsgTestJob: return "intersection tests";
+        case kMsgTestResult: return "nearest hit of intersection tests";
         default: return "unknown";
     }
 }

@@ -59,6 +59,8 @@ struct PuRole::Tree {
     std::vector<std::unordered_map<uint32_t, BoxPtr>> fetched;
     std::vector<uint32_t> boxes;
     std::vector<int> walkedHere;
+    // --intersect-tree: per walk, the nearest hit of the window handed to the group so far.
+    Hit treeFound[kWalksPerTree];
 };
 
 PuRole::PuRole(Router& router, const RankLayout& layout, const RoleSettings& options,
@@ -81,6 +83,9 @@ PuRole::PuRole(Router& router, const RankLayout& layout, const RoleSettings& opt
     outbox_.resize(layout.aus.size());
     boxOutbox_.resize(layout.aus.size());
     owed_.assign(layout.aus.size(), 0);
+    int maxBits = 0;
+    while ((2 << maxBits) <= options.dist.intersectTree) ++maxBits;
+    treeBits_ = layout.PuSubcubeBits(router.Rank(), maxBits);
 }
 
 PuRole::~PuRole() = default;
@@ -191,6 +196,13 @@ Hit PuRole::Walk(const Ray& ray, bool anyHit, TraceContext& ctx) {
                              lay.faceBox, f, walk.WindowStart(), walk.WindowEnd(), local, localCounters);
             walk.Add(local.data(), local.size());
         }
+        if (ShareWindow(walk)) {
+            tree.treeFound[0] = Hit{};
+            ShareTests(tree, walk, ticket, ctx.counters);
+            WaitForLists(tree);
+            if (walk.AdvanceWith(tree.treeFound[0], ctx.counters)) break;
+            continue;
+        }
         if (walk.Advance(ctx.counters)) break;
     }
     ctx.counters.steps += localCounters.steps;
@@ -262,8 +274,20 @@ void PuRole::WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occ
                 }
             }
             if (tree.pending > 0) WaitForLists(tree);
+            // --intersect-tree: the long windows go to the group, all before one wait.
+            bool shared[kWalksPerTree] = {};
             for (size_t w = 0; w < count; ++w) {
-                if (going[w] && tree.walks[w].Advance(ctx.counters)) {
+                if (going[w] && ShareWindow(tree.walks[w])) {
+                    tree.treeFound[w] = Hit{};
+                    ShareTests(tree, tree.walks[w], Ticket(slot, uint32_t(w)), ctx.counters);
+                    shared[w] = true;
+                }
+            }
+            if (tree.pending > 0) WaitForLists(tree);
+            for (size_t w = 0; w < count; ++w) {
+                if (!going[w]) continue;
+                RemoteWalk& walk = tree.walks[w];
+                if (shared[w] ? walk.AdvanceWith(tree.treeFound[w], ctx.counters) : walk.Advance(ctx.counters)) {
                     going[w] = false;
                     --left;
                 }
@@ -273,6 +297,109 @@ void PuRole::WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occ
         ctx.counters.steps += localCounters.steps;
         ctx.counters.rejectedByFace += localCounters.rejected;
     }
+}
+
+bool PuRole::ShareWindow(RemoteWalk& walk) const {
+    return treeBits_ > 0 && walk.Gather() > size_t(std::max(0, options_.dist.intersectTreeMin));
+}
+
+void PuRole::ShareTests(Tree& tree, RemoteWalk& walk, uint32_t ticket, TraceCounters& counters) {
+    const std::vector<Candidate>& list = walk.Gathered();
+    const Ray& ray = walk.GetRay();
+    const bool anyHit = walk.AnyHit();
+    const int me = router_.Rank();
+    const size_t group = size_t(1) << treeBits_;
+    // Share r takes every group-th candidate from the r-th: each share runs from near to far,
+    // so each stops early where the whole list would.
+    std::vector<Candidate> share;
+    TestJob job;
+    job.root = me;
+    job.ticket = ticket;
+    job.bits = uint32_t(treeBits_);
+    job.o[0] = ray.origin.x, job.o[1] = ray.origin.y, job.o[2] = ray.origin.z;
+    job.d[0] = ray.dir.x, job.d[1] = ray.dir.y, job.d[2] = ray.dir.z;
+    job.tMin = ray.t.min;
+    job.tMax = ray.t.max;
+    job.anyHit = anyHit;
+    job.shadow = ray.shadow;
+    for (size_t r = 1; r < group; ++r) {
+        share.clear();
+        for (size_t i = r; i < list.size(); i += group) share.push_back(list[i]);
+        job.nCandidates = uint32_t(share.size());
+        router_.Send(me ^ int(r), kMsgTestJob, 0, 1, &job, sizeof(TestJob), share.data(),
+                     share.size() * sizeof(Candidate));
+    }
+    share.clear();
+    for (size_t i = 0; i < list.size(); i += group) share.push_back(list[i]);
+    tree.treeFound[WalkOf(ticket)] = RemoteWalk::TestShare(view_, ray, anyHit, share.data(), share.size(), counters);
+    // The root's children in the reduction tree (binomial, along the subcube's links): the
+    // ranks across each of its bits, each owing the hit of its subtree.
+    tree.pending += uint32_t(treeBits_);
+    ++counters_.treeJobs;
+    counters_.treeCandidates += list.size();
+}
+
+PuRole::MemberJob& PuRole::Member(int root, uint32_t ticket) {
+    auto [it, made] = memberJobs_.try_emplace({root, ticket});
+    if (made) {
+        // Relative index r in the group; its children are r + 2^l for 2^l below r's lowest
+        // set bit (r is never 0 here: the root keeps its own state in the tree).
+        const uint32_t r = uint32_t(router_.Rank() ^ root);
+        it->second.childrenLeft = __builtin_ctz(r);
+    }
+    return it->second;
+}
+
+void PuRole::SendUpIfDone(int root, uint32_t ticket) {
+    auto it = memberJobs_.find({root, ticket});
+    if (it == memberJobs_.end() || !it->second.tested || it->second.childrenLeft > 0) return;
+    const uint32_t r = uint32_t(router_.Rank() ^ root);
+    const int parent = root ^ int(r & (r - 1));  // across r's lowest set bit: a neighbour
+    TestResult res;
+    res.ticket = ticket;
+    res.root = root;
+    res.t = it->second.best.t;
+    res.primId = it->second.best.primId;
+    router_.Send(parent, kMsgTestResult, 0, 1, &res, sizeof(TestResult));
+    memberJobs_.erase(it);
+}
+
+void PuRole::OnTestJob(const std::vector<char>& m) {
+    const TestJob& job = ItemsOf<TestJob>(m)[0];
+    CHECK_LE(sizeof(MsgHeader) + sizeof(TestJob) + size_t(job.nCandidates) * sizeof(Candidate), m.size());
+    // Copied out: the candidates follow the job unaligned for nothing, but a copy costs little.
+    std::vector<Candidate> share(job.nCandidates);
+    std::memcpy(share.data(), m.data() + sizeof(MsgHeader) + sizeof(TestJob), share.size() * sizeof(Candidate));
+    Ray ray;
+    ray.origin = Vec3(job.o[0], job.o[1], job.o[2]);
+    ray.dir = Vec3(job.d[0], job.d[1], job.d[2]);
+    ray.t = Interval{job.tMin, job.tMax};
+    ray.shadow = job.shadow != 0;
+    TraceCounters counters;
+    const Hit found = RemoteWalk::TestShare(view_, ray, job.anyHit != 0, share.data(), share.size(), counters);
+    ++counters_.treeShares;
+    counters_.treeTests += counters.attempted;
+    MemberJob& mj = Member(job.root, job.ticket);
+    if (found.Valid() && Closer(found.t, found.primId, mj.best)) mj.best = found;
+    mj.tested = true;
+    SendUpIfDone(job.root, job.ticket);
+}
+
+void PuRole::OnTestResult(const std::vector<char>& m) {
+    const TestResult& res = ItemsOf<TestResult>(m)[0];
+    const Hit found{res.t, res.primId};
+    if (res.root == router_.Rank()) {
+        Tree& t = *trees_.at(SlotOf(res.ticket));
+        if (!t.waiting || t.pending == 0) throw std::runtime_error("intersection results for a ray that shared none");
+        Hit& best = t.treeFound[WalkOf(res.ticket)];
+        if (found.Valid() && Closer(found.t, found.primId, best)) best = found;
+        Answered(t, res.ticket, -1);
+        return;
+    }
+    MemberJob& mj = Member(res.root, res.ticket);
+    if (found.Valid() && Closer(found.t, found.primId, mj.best)) mj.best = found;
+    --mj.childrenLeft;
+    SendUpIfDone(res.root, res.ticket);
 }
 
 void PuRole::StartTree(uint32_t k) {
@@ -434,6 +561,10 @@ std::vector<int> PuRole::AusOwing() const {
     std::vector<int> ranks;
     for (size_t u = 0; u < owed_.size(); ++u) {
         if (owed_[u] > 0) ranks.push_back(layout_.aus[u]);
+    }
+    // --intersect-tree: a walk may wait for its group's hits instead; name its children.
+    if (ranks.empty() && treeBits_ > 0) {
+        for (int b = 0; b < treeBits_; ++b) ranks.push_back(router_.Rank() ^ (1 << b));
     }
     return ranks;
 }

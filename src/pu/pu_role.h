@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct PuCounters {
     uint64_t boxRequests = 0, cacheHits = 0, cacheMisses = 0;  // --cache-cells
     uint64_t cacheEvictions = 0, cachePeakBytes = 0;           // and --node-memory
     uint64_t keptBytes = 0;  // the structure it holds whole (the cached scheme's bricks)
+    // --intersect-tree: windows whose candidates this PU handed to its group, the candidates
+    // in them, and the shares it tested for other PUs with the tests they took.
+    uint64_t treeJobs = 0, treeCandidates = 0, treeShares = 0, treeTests = 0;
 };
 
 class PuRole {
@@ -49,6 +53,9 @@ public:
     void OnWork(const std::vector<char>& message);
     void OnReply(const std::vector<char>& message);
     void OnBoxReply(const std::vector<char>& message);
+    // --intersect-tree: a share of another PU's candidates to test, and a subtree's nearest hit.
+    void OnTestJob(const std::vector<char>& message);
+    void OnTestResult(const std::vector<char>& message);
     // --cache-cells: the layout of every AU's bricks, which a PU with a cache walks itself.
     void SetUnitLayouts(std::vector<UnitLayout> layouts) { layouts_ = std::move(layouts); }
     // Starts and runs trees until all wait, sends the packed requests and the results.
@@ -77,6 +84,20 @@ private:
     }
     // Suspends the running tree until every list it asked for is in.
     void WaitForLists(Tree& tree);
+    // --intersect-tree: whether the walk's gathered window goes to the group, and handing it
+    // out: a share to every other PU of the subcube, this PU's own tested here; the group's
+    // children then owe their subtrees' hits (tree.pending).
+    bool ShareWindow(RemoteWalk& walk) const;
+    void ShareTests(Tree& tree, RemoteWalk& walk, uint32_t ticket, TraceCounters& counters);
+    // A member's part of a job: its share's hit merged with its children's, sent up to its
+    // parent once all are in.
+    struct MemberJob {
+        Hit best;
+        int childrenLeft = 0;
+        bool tested = false;
+    };
+    MemberJob& Member(int root, uint32_t ticket);
+    void SendUpIfDone(int root, uint32_t ticket);
     // One request of tree `t` (ticket) answered by AU number `au`.
     void Answered(Tree& t, uint32_t ticket, int au);
     void FinishTree(Tree& tree);
@@ -111,6 +132,8 @@ private:
     std::vector<PointResult> results_;
     bool askedForWork_ = false;
     bool noMoreWork_ = false;
+    int treeBits_ = 0;  // --intersect-tree: the dimension of this PU's group (0: off)
+    std::map<std::pair<int, uint32_t>, MemberJob> memberJobs_;  // by (root, ticket)
 };
 
 }  // namespace setmpi

@@ -35,6 +35,7 @@ struct Distributed {
     uint64_t raysReported = 0, received = 0;
     uint64_t requests = 0, served = 0;  // <ray, window> requests sent by PUs, served by AUs
     uint64_t cacheHits = 0, boxRequests = 0, evictions = 0;
+    uint64_t treeJobs = 0, treeShares = 0;  // --intersect-tree
     RankLayout layout;
     Scheme scheme = Scheme::kCached;
     std::vector<RouterStats> routers;
@@ -120,6 +121,8 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
             d.cacheHits += rr.pu->Counters().cacheHits;
             d.boxRequests += rr.pu->Counters().boxRequests;
             d.evictions += rr.pu->Counters().cacheEvictions;
+            d.treeJobs += rr.pu->Counters().treeJobs;
+            d.treeShares += rr.pu->Counters().treeShares;
         }
         if (rr.au) d.served += rr.au->Counters().store.requests;
     }
@@ -192,6 +195,21 @@ const Case kCases[] = {
     // --node-memory's fallback: a box cache bounded in bytes, small enough to evict.
     {"np8 split au 3, cache of 2 KB", 8,
      [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.aus = 3; o.dist.cacheBytes = 2 << 10; }},
+    // --intersect-tree (8.6): long windows tested in shares by a subcube of PUs, the hit
+    // reduced along its links. L 0 shares every window with candidates; split np 8 gives PUs
+    // 2, 3 a group of 2 and PUs 4-7 one of 4; one cell a slice makes the lists long.
+    {"np8 merged intersect-tree 8,0", 8,
+     [](Options& o) { o.dist.scheme = Scheme::kRequests; o.dist.roles = Roles::kMerged; o.dist.intersectTree = 8; o.dist.intersectTreeMin = 0; }},
+    {"np8 split intersect-tree 4,1, one cell a slice", 8,
+     [](Options& o) {
+         o.dist.scheme = Scheme::kRequests; o.dist.intersectTree = 4; o.dist.intersectTreeMin = 1;
+         o.accel.set.sizing = CellSizing::kCount; o.accel.set.cellsU = o.accel.set.cellsV = 1;
+     }},
+    {"np16 split au 2 intersect-tree 16,0 interleaved, 1 ray in flight", 16,
+     [](Options& o) {
+         o.dist.scheme = Scheme::kRequests; o.dist.aus = 2; o.dist.storage = StorageScheme::kInterleaved;
+         o.dist.intersectTree = 16; o.dist.intersectTreeMin = 0; o.dist.inFlight = 1;
+     }},
     {"np16 split au 3 interleaved k2 controller host full", 16,
      [](Options& o) {
          o.dist.scheme = Scheme::kRequests;
@@ -220,6 +238,11 @@ TEST(Node, DistributedEqualsSingleProcess) {
                 // The cache is used: boxes were asked for, and some found again.
                 EXPECT_GT(d.boxRequests, 0u);
                 EXPECT_GT(d.cacheHits, 0u);
+            }
+            if (o.dist.intersectTree > 1) {
+                // Windows were handed out, and other PUs tested shares of them.
+                EXPECT_GT(d.treeJobs, 0u);
+                EXPECT_GT(d.treeShares, 0u);
             }
             if (o.dist.cacheBytes > 0 && std::string(sceneName) != "balls_1.nff") {
                 EXPECT_GT(d.evictions, 0u);  // full, so it evicted (and the image is the same)
@@ -251,6 +274,17 @@ TEST(Node, HypercubeCarriesMessagesBetweenNeighboursOnly) {
     o.dist.topology = Topology::kFull;
     const Distributed f = RenderDistributed(scene, o, 8);
     for (const RouterStats& s : f.routers) EXPECT_EQ(s.forwards, 0u);
+}
+
+TEST(RankLayout, PuSubcubesHoldPusOnly) {
+    DistributedOptions o;
+    const RankLayout split = RankLayout::Make(8, o);  // 0 host, 1 AU, 2-7 PUs
+    EXPECT_EQ(split.PuSubcubeBits(2, 3), 1);  // {2, 3}; {0..3} holds the host
+    EXPECT_EQ(split.PuSubcubeBits(5, 3), 2);  // {4..7}
+    EXPECT_EQ(split.PuSubcubeBits(5, 1), 1);  // no more than asked for
+    EXPECT_EQ(split.PuSubcubeBits(1, 3), 0);  // the AU
+    o.roles = Roles::kMerged;
+    EXPECT_EQ(RankLayout::Make(8, o).PuSubcubeBits(3, 5), 3);  // every rank a PU, no more than 8
 }
 
 TEST(RankLayout, RefusesWhatCannotWork) {

@@ -44,9 +44,10 @@ std::string Name(const Layout& l) {
            " m=" + std::to_string(l.nAus);
 }
 
-// Traces every ray through the units of `layout` and compares with brute force.
+// Traces every ray through the units of `layout` and compares with brute force (with
+// `shares`, each window's tests shared out as --intersect-tree does).
 void ExpectDistributedMatches(const Scene& scene, const std::vector<Ray>& rays, uint8_t marking,
-                              const std::string& what) {
+                              const std::string& what, size_t shares = 0) {
     SCOPED_TRACE(what);
     const Classical reference(scene);
     TraceContext refCtx(scene.NumPrims());
@@ -79,8 +80,8 @@ void ExpectDistributedMatches(const Scene& scene, const std::vector<Ray>& rays, 
         std::vector<Hit> hits;
         TraceCounters counters;
         for (size_t i = 0; i < rays.size(); ++i) {
-            hits.push_back(TraceWithStores(view, sources, rays[i], false, counters));
-            const bool any = TraceWithStores(view, sources, rays[i], true, counters).Valid();
+            hits.push_back(TraceWithStores(view, sources, rays[i], false, counters, shares));
+            const bool any = TraceWithStores(view, sources, rays[i], true, counters, shares).Valid();
             ASSERT_EQ(any, bool(occluded[i])) << DescribeRay(rays[i]);
         }
         EXPECT_EQ(CompareHits(rays, expected, hits), "");
@@ -114,6 +115,24 @@ TEST(SetRemoteWalk, EveryMarking) {
     const Scene scene = testutil::RandomScene(so);
     ExpectDistributedMatches(scene, testutil::MixedRays(scene, 3000, so.seed), kMarkAll,
                              "marking all");
+}
+
+// --intersect-tree's tests (8.6): the window's candidates in 1, 2, 3 or 8 shares tested apart,
+// every marking, the same hits.
+TEST(SetRemoteWalk, SharedTestsGiveTheSameHits) {
+    for (const uint8_t marking : {uint8_t(0), kMarkAll}) {
+        testutil::RandomSceneOptions so;
+        so.nPrims = 500;
+        so.seed = 7250 + marking;
+        so.layout = testutil::Layout::kClustered;
+        const Scene scene = testutil::RandomScene(so);
+        const std::vector<Ray> rays = testutil::MixedRays(scene, 1500, so.seed);
+        for (size_t shares : {1, 2, 3, 8}) {
+            ExpectDistributedMatches(scene, rays, marking, "marking " + MarkingName(marking) + ", " +
+                                     std::to_string(shares) + " shares", shares);
+            if (::testing::Test::HasFailure()) return;
+        }
+    }
 }
 
 // Far origins: the tolerance outgrows the bricks' margin, and the units walk face by face.

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "common/accel/classical.h"
 #include "common/render/camera.h"
 
 namespace setmpi::testutil {
@@ -413,6 +414,15 @@ std::vector<char> TraceOccluded(const Accelerator& accel, const std::vector<Ray>
     out.reserve(rays.size());
     for (const Ray& r : rays) out.push_back(accel.Occluded(r, ctx) ? 1 : 0);
     return out;
+}
+
+BruteAnswers BruteForceAnswers(const Scene& scene, const std::vector<Ray>& rays) {
+    const Classical reference(scene);
+    TraceContext ctx(scene.NumPrims());
+    BruteAnswers a;
+    a.nearest = TraceNearest(reference, rays, ctx);
+    a.occluded = TraceOccluded(reference, rays, ctx);
+    return a;
 }
 
 std::string DescribeRay(const Ray& r) {

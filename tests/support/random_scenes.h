@@ -114,6 +114,13 @@ std::vector<Hit> TraceNearest(const Accelerator& accel, const std::vector<Ray>& 
 std::vector<char> TraceOccluded(const Accelerator& accel, const std::vector<Ray>& rays,
                                 TraceContext& ctx);
 
+// Brute force's answers for `rays` (the classical tracer): what every exactness test expects.
+struct BruteAnswers {
+    std::vector<Hit> nearest;
+    std::vector<char> occluded;
+};
+BruteAnswers BruteForceAnswers(const Scene& scene, const std::vector<Ray>& rays);
+
 // "" when both lists hold the same id and bit-identical t for every ray; otherwise the number of
 // mismatches and the first `maxReport` of them, each with its ray in hex floats (reproducible).
 std::string CompareHits(const std::vector<Ray>& rays, const std::vector<Hit>& expected,

@@ -59,6 +59,15 @@ struct TraceContext {
     std::vector<PacketMark> packetMarks;
     uint32_t packetStamp = 0;
 
+    // --repeat-check unmark (set/unmark.h): this thread's scratch copy of the slices' object
+    // lists, the index it copies (unmarkIndex: its serial number, 0 for none), and what the
+    // current ray deleted from it.
+    std::vector<uint32_t> unmarkLists;
+    std::vector<uint32_t> unmarkedIds;
+    uint64_t unmarkIndex = 0;
+    // --repeat-check unmark: the current ray's Initial_List, gathered once each.
+    std::vector<uint32_t> initialList;
+
     explicit TraceContext(size_t nPrims = 0) : mailbox(nPrims, 0) {}
     // Starts a new packet for its mailbox.
     void NextPacket() {

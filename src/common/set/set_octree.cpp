@@ -1,6 +1,8 @@
 #include "common/set/set_octree.h"
 
 #include <atomic>
+#include <exception>
+#include <mutex>
 #include <thread>
 
 #include "common/accel/octree_walk.h"
@@ -92,17 +94,28 @@ SetOctree::SetOctree(const Scene& scene, const SetOptions& options, const Octree
     });
     set.buildThreads = 1;
     std::atomic<size_t> next{0};
+    // A leaf's build that fails (out of memory, --max-memory) stops the others and is rethrown
+    // here once all threads have stopped, not in a worker, where it would end the process.
+    std::mutex failedMutex;
+    std::exception_ptr failed;
     auto build = [&] {
-        for (size_t k; (k = next.fetch_add(1)) < leaves_.size();) {
-            Leaf& leaf = *leaves_[k];
-            leaf.scene = SubScene(scene, leaf.sceneIds.data(), leaf.sceneIds.size());
-            leaf.set = std::make_unique<SetTracer>(leaf.scene, set);
+        try {
+            for (size_t k; (k = next.fetch_add(1)) < leaves_.size();) {
+                Leaf& leaf = *leaves_[k];
+                leaf.scene = SubScene(scene, leaf.sceneIds.data(), leaf.sceneIds.size());
+                leaf.set = std::make_unique<SetTracer>(leaf.scene, set);
+            }
+        } catch (...) {
+            const std::lock_guard<std::mutex> lock(failedMutex);
+            if (!failed) failed = std::current_exception();
+            next = leaves_.size();
         }
     };
     std::vector<std::thread> workers;
     for (int t = 1; t < std::max(1, options.buildThreads); ++t) workers.emplace_back(build);
     build();
     for (std::thread& w : workers) w.join();
+    if (failed) std::rethrow_exception(failed);
     for (size_t k = 0; k < leaves_.size(); ++k) {
         const Leaf& leaf = *leaves_[k];
         Level& level = levels_[depthOf[k]];

@@ -48,6 +48,11 @@ enum class SetBudget {
 // array with one cell a slice: --cell-size count --cells 1).
 enum class CellStore : uint8_t { kArray, kQuadtree };
 
+// How the slice walk keeps a ray from testing an object twice (--repeat-check): a stamp per
+// object (the mailbox, 5.4.2), or by deleting a tested object from the ray's scratch copy of
+// the lists (8.8's unmarking, set/unmark.h).
+enum class RepeatCheck : uint8_t { kMailbox, kUnmark };
+
 struct SetOptions {
     SetWalk walk = SetWalk::kBricks;
     BrickGrid brickGrid = BrickGrid::kAuto;
@@ -56,6 +61,7 @@ struct SetOptions {
     int cellsU = 8, cellsV = 8;  // kCount: cells per slice along its two axes
     int maxCellsPerAxis = 64;    // kFixed, kVarying: the bound that keeps slices small
     CellStore cellStore = CellStore::kArray;
+    RepeatCheck repeatCheck = RepeatCheck::kMailbox;  // the slice walk's
     bool blankBypass = true;     // 5.5.3: octree marking of blank volumes
     bool packets = kPacketsByDefault;  // brick walk: coherent rays in packets (set/packets/walk.h)
     // A column index per axis: a grid of columns across the slices, each listing the slices

@@ -99,7 +99,10 @@ BrickIndex SetTracer::BuildBricks(const std::vector<ExtentPiece>& pieces, BrickG
 
 void SetTracer::RebuildWalkIndexes(BrickGrid forcedGrid) {
     const std::vector<ExtentPiece> pieces = BuildMarksAndLocator();
-    if (set_.Options().walk != SetWalk::kBricks) return;
+    if (set_.Options().walk != SetWalk::kBricks) {
+        if (set_.Options().repeatCheck == RepeatCheck::kUnmark) unmark_ = UnmarkIndex(set_);
+        return;
+    }
     const BrickGrid grid = forcedGrid != BrickGrid::kAuto ? forcedGrid : set_.Options().brickGrid;
     chosenGrid_ = grid == BrickGrid::kFine ? BrickGrid::kFine : BrickGrid::kCoarse;
     bricks_ = BuildBricks(pieces, chosenGrid_);
@@ -171,7 +174,10 @@ uint64_t SetTracer::BudgetBytes() const {
 }
 
 size_t SetTracer::Bytes() const {
-    return set_.Bytes() + locator_->Bytes() + bricks_.Bytes() + marks_.Bytes();
+    // Unmarking adds its occurrence index and one thread's scratch copy (each further thread
+    // keeps another).
+    const size_t unmark = unmark_.Empty() ? 0 : unmark_.Bytes() + unmark_.ScratchBytes();
+    return set_.Bytes() + locator_->Bytes() + bricks_.Bytes() + marks_.Bytes() + unmark;
 }
 
 // Correctness (exactness against brute force). Let object O be hit at t_h in the ray's
@@ -188,7 +194,21 @@ size_t SetTracer::Bytes() const {
 template <bool kAnyHit>
 void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
     ++ctx.counters.rays;
-    ctx.NextRay();
+    const bool unmark = !unmark_.Empty();
+    // Unmarking (8.8): the ray's deletions are copied back from the originals on every way
+    // out, so the thread's next ray starts from the original lists.
+    struct RestoreAfterRay {
+        const UnmarkIndex* index;
+        TraceContext& ctx;
+        ~RestoreAfterRay() {
+            if (index) index->Restore(ctx);
+        }
+    } restore{unmark ? &unmark_ : nullptr, ctx};
+    if (unmark) {
+        unmark_.BeginRay(ctx);
+    } else {
+        ctx.NextRay();
+    }
     SetRayFrame frame;
     if (!BeginSetRay(ray, set_.Box(), set_.Scale(), frame)) return;
     const Vec3 o = frame.o, d = frame.d;
@@ -197,12 +217,19 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
 
     // Tests object `id`, whose extent the ray is inside at tIn (entering or starting).
     auto test = [&](uint32_t id, float tIn) -> bool {
-        if (ctx.mailbox[id] == ctx.stamp) {
-            ++ctx.counters.avoided;
-            return false;
+        if (unmark) {
+            // Deleted from the ray's lists: the walk meets it no more (repeats are counted
+            // where it meets a deleted entry).
+            unmark_.Unmark(id, ctx);
+        } else {
+            if (ctx.mailbox[id] == ctx.stamp) {
+                ++ctx.counters.avoided;
+                return false;
+            }
+            ctx.mailbox[id] = ctx.stamp;
         }
-        ctx.mailbox[id] = ctx.stamp;
-        // A mark proves a miss for the whole ray (set/marks.cpp), so the mailbox keeps it.
+        // A mark proves a miss for the whole ray (set/marks.cpp), so the mailbox (or the
+        // deletion) keeps it.
         if (marks_.Any() && marks_.ProvesMiss(id, o, d, tIn, set_.Extents()[id], set_.Scale())) {
             ++ctx.counters.skippedByMarks;
             if (ctx.walkLog) Log(ctx.walkLog, "    %u: its marks prove a miss", id);
@@ -235,7 +262,19 @@ void SetTracer::Trace(const Ray& ray, TraceContext& ctx, Hit& best) const {
                 s.z);
         }
     }
-    if (!startsOutside) {
+    if (!startsOutside && unmark) {
+        // The locator may name an object from several of its bins: without the mailbox the
+        // Initial_List is gathered first, each object once (the order of the tests does not
+        // change the nearest hit, ties going to the lower id).
+        std::vector<uint32_t>& initial = ctx.initialList;
+        initial.clear();
+        locator_->ForEachContaining(s, tolS, [&](uint32_t id) { initial.push_back(id); });
+        std::sort(initial.begin(), initial.end());
+        initial.erase(std::unique(initial.begin(), initial.end()), initial.end());
+        for (uint32_t id : initial) {
+            if (test(id, tStart) && kAnyHit) return;
+        }
+    } else if (!startsOutside) {
         bool done = false;
         locator_->ForEachContaining(s, tolS, [&](uint32_t id) {
             if (done) return;
@@ -299,6 +338,9 @@ bool SetTracer::WalkSlices(const Ray& ray, TraceContext& ctx, const Hit& best, f
 
         const uint32_t k = next[a];
         const Slice& slice = set_.GetSlice(a, k);
+        // With unmarking the ray reads its scratch copy of this slice's lists.
+        const uint32_t* lists = unmark_.Empty() ? slice.ids.data()
+                                                : ctx.unmarkLists.data() + unmark_.Base(a, k);
         const int u = AxisU(a), v = AxisV(a);
         const float pu = o[u] + t * d[u], pv = o[v] + t * d[v];
         const float e = tolerance(t);
@@ -323,6 +365,11 @@ bool SetTracer::WalkSlices(const Ray& ray, TraceContext& ctx, const Hit& best, f
                             end - begin);
                     }
                     for (uint32_t q = begin; q < end; ++q) {
+                        if (lists[q] == UnmarkIndex::kDeleted) {
+                            // Unmarked: tested earlier in this ray (what the mailbox avoids).
+                            ++ctx.counters.avoided;
+                            continue;
+                        }
                         // The face itself, not just its cells: a crossing outside the face
                         // (beyond the tolerance) does not enter the extent there.
                         const SliceEntry& f = slice.entries[slice.entryOf[q]];
@@ -345,7 +392,7 @@ bool SetTracer::WalkSlices(const Ray& ray, TraceContext& ctx, const Hit& best, f
                             Log(ctx.walkLog, "    %u: its central slice (the mark is consulted)",
                                 f.primId);
                         }
-                        if (test(slice.ids[q], t) && kAnyHit) return true;
+                        if (test(lists[q], t) && kAnyHit) return true;
                     }
                 }
             }

@@ -13,6 +13,7 @@
 #include "common/set/marks.h"
 #include "common/set/ray_frame.h"
 #include "common/set/structure.h"
+#include "common/set/unmark.h"
 
 namespace setmpi {
 
@@ -107,6 +108,7 @@ private:
     BrickIndex bricks_;  // empty unless the walk is kBricks
     BrickGrid chosenGrid_ = BrickGrid::kCoarse;
     SetMarks marks_;
+    UnmarkIndex unmark_;  // --repeat-check unmark with the slice walk; empty otherwise
 };
 
 }  // namespace setmpi

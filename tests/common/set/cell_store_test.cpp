@@ -6,7 +6,6 @@
 
 #include <vector>
 
-#include "common/accel/classical.h"
 #include "common/set/tracer.h"
 #include "support/random_scenes.h"
 #include "support/set_test_rays.h"
@@ -82,10 +81,9 @@ TEST(CellStoreQuadtree, SliceWalkMatchesBruteForce) {
         so.degenerateFraction = 0.03;
         const Scene scene = testutil::RandomScene(so);
         const std::vector<Ray> rays = testutil::MixedRays(scene, 3000, so.seed);
-        const Classical ref(scene);
-        TraceContext refCtx(scene.NumPrims());
-        const std::vector<Hit> want = testutil::TraceNearest(ref, rays, refCtx);
-        const std::vector<char> wantOccluded = testutil::TraceOccluded(ref, rays, refCtx);
+        const testutil::BruteAnswers brute = testutil::BruteForceAnswers(scene, rays);
+        const std::vector<Hit>& want = brute.nearest;
+        const std::vector<char>& wantOccluded = brute.occluded;
         for (const uint8_t marking : {uint8_t(0), uint8_t(kMarkSphere | kMarkPlane)}) {
             SetOptions o = Options(CellSizing::kVarying, CellStore::kQuadtree);
             o.marking = marking;

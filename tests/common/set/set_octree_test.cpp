@@ -4,7 +4,6 @@
 // enough for deep trees and objects large enough to be tested once per ray (Spread).
 #include <gtest/gtest.h>
 
-#include "common/accel/classical.h"
 #include "common/geometry/primitives.h"
 #include "common/set/set_octree.h"
 #include "support/random_scenes.h"
@@ -40,10 +39,9 @@ TEST(SetOctreeExact, MatchesBruteForceWithEveryMarking) {
         so.degenerateFraction = 0.03;
         const Scene scene = testutil::RandomScene(so);
         const std::vector<Ray> rays = testutil::MixedRays(scene, 3000, seed);
-        const Classical ref(scene);
-        TraceContext refCtx(scene.NumPrims());
-        const std::vector<Hit> want = testutil::TraceNearest(ref, rays, refCtx);
-        const std::vector<char> wantOccluded = testutil::TraceOccluded(ref, rays, refCtx);
+        const testutil::BruteAnswers brute = testutil::BruteForceAnswers(scene, rays);
+        const std::vector<Hit>& want = brute.nearest;
+        const std::vector<char>& wantOccluded = brute.occluded;
         for (const uint8_t marking : {uint8_t(0), kMarkAll}) {
             SetOptions set;
             set.marking = marking;

@@ -89,8 +89,8 @@ Config Sized(CellSizing sizing, int maxCellsPerAxis, bool bypass, bool skip) {
 // The brick walk (the default) with and without the markings and with the fine grid forced,
 // then the slice walk with every
 // sizing and (bypass, skip) = (off, off), the plain walk of 5.4.3; (off, on); and (on, on);
-// plus (on, off) for 8x8 and kVarying; one of them (varying, no bypass, skip) with the markings.
-// 23 in all. kFixed and kVarying
+// plus (on, off) for 8x8 and kVarying; one of them (varying, no bypass, skip) with the markings;
+// then chapter 8's quadtree store and unmarking. 26 in all. kFixed and kVarying
 // are bounded by `maxCellsPerAxis` (64 is the default; large scenes use less, since kFixed
 // then gives every slice 64 x 64 cells).
 std::vector<Config> AllConfigs(int maxCellsPerAxis = 64) {
@@ -116,6 +116,19 @@ std::vector<Config> AllConfigs(int maxCellsPerAxis = 64) {
     // The slice walk with every marking it takes (the new marking needs the bricks).
     configs[14].options.marking = kMarkSphere | kMarkPlane;
     configs[14].name += " marking sphere,plane";
+    // Chapter 8's slice-walk variants: the quadtree cell store (8.5) and unmarking (8.8),
+    // cubical and with the markings.
+    configs.push_back(Sized(CellSizing::kVarying, maxCellsPerAxis, true, true));
+    configs.back().options.cellStore = CellStore::kQuadtree;
+    configs.back().name += " quadtree";
+    configs.push_back(Count(8, 8, true, true));
+    configs.back().options.repeatCheck = RepeatCheck::kUnmark;
+    configs.back().name += " unmark";
+    configs.push_back(Sized(CellSizing::kVarying, maxCellsPerAxis, false, true));
+    configs.back().options.cellStore = CellStore::kQuadtree;
+    configs.back().options.repeatCheck = RepeatCheck::kUnmark;
+    configs.back().options.marking = kMarkSphere | kMarkPlane;
+    configs.back().name += " quadtree unmark marking sphere,plane";
     return configs;
 }
 
