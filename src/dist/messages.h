@@ -91,18 +91,22 @@ struct PointResult {
 };
 
 // Finished start rays of the cached scheme, whose PUs trace bands of consecutive grid points:
-// points first .. first + count - 1 (count in the header), their fields one array after the
-// other (ids, t, cosine, colour as three floats a point, and with hasCost the cost likewise):
-// 24 bytes a point (36 with --aov cost), where a PointResult takes 48.
+// points first .. first + count - 1 (count in the header). With runs 0, their fields one array
+// after the other (ids, t, cosine, colour as three floats a point, and with hasCost the cost
+// likewise): 24 bytes a point (36 with --aov cost), where a PointResult takes 48. With runs > 0,
+// `runs` records of equal consecutive points instead, each a uint32 length and then one point's
+// fields in the same order (28 or 40 bytes): what a PU sends when that is smaller, as where the
+// background fills the band.
 struct BandResults {
     uint32_t first = 0;
     uint32_t rays = 0;     // rays the points' trees traced (the host's end-of-run check)
     uint32_t hasCost = 0;
-    uint32_t unused = 0;
+    uint32_t runs = 0;
 };
 constexpr size_t BandPointBytes(bool hasCost) {
     return sizeof(int32_t) + 2 * sizeof(float) + 3 * sizeof(float) + (hasCost ? 3 * sizeof(float) : 0);
 }
+constexpr size_t BandRunBytes(bool hasCost) { return sizeof(uint32_t) + BandPointBytes(hasCost); }
 
 // --intersect-tree (dissertation 8.6): one ray's share of a window's candidates for a PU of the
 // asking PU's group (the subcube of the `bits` low rank bits around `root`) to test, and the

@@ -83,20 +83,54 @@ bool CachedPu::Step() {
         const uint32_t n = uint32_t(std::min<size_t>(perMessage, r.count - at));
         const size_t k = buffers_.At(size_t(r.first) + at);
         BandResults head{r.first + at, at == 0 ? uint32_t(band.Total().rays) : 0u, cost ? 1u : 0u, 0u};
-        tail.resize(n * BandPointBytes(cost));
-        char* to = tail.data();
-        auto put = [&](const void* from, size_t bytes) {
-            std::memcpy(to, from, bytes);
-            to += bytes;
-        };
-        put(buffers_.ids.data() + k, n * sizeof(int32_t));
-        put(buffers_.t.data() + k, n * sizeof(float));
-        put(buffers_.cosine.data() + k, n * sizeof(float));
-        put(buffers_.color.data() + k, n * sizeof(Vec3));
-        if (cost) put(buffers_.cost.data() + k, n * sizeof(Vec3));
+        PackBandPoints(buffers_, k, n, cost, head, tail);
         router_.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size());
     }
     return true;
+}
+
+void PackBandPoints(const FrameBuffers& b, size_t k, uint32_t n, bool cost, BandResults& head,
+                    std::vector<char>& tail) {
+    // Points equal to the one before them, bit for bit in every field, continue its run.
+    auto same = [&](size_t i, size_t j) {
+        return b.ids[i] == b.ids[j] && std::memcmp(&b.t[i], &b.t[j], sizeof(float)) == 0 &&
+               std::memcmp(&b.cosine[i], &b.cosine[j], sizeof(float)) == 0 &&
+               std::memcmp(&b.color[i], &b.color[j], sizeof(Vec3)) == 0 &&
+               (!cost || std::memcmp(&b.cost[i], &b.cost[j], sizeof(Vec3)) == 0);
+    };
+    uint32_t runs = n > 0 ? 1 : 0;
+    for (uint32_t i = 1; i < n; ++i) runs += !same(k + i, k + i - 1);
+    char* to = nullptr;
+    auto put = [&](const void* from, size_t bytes) {
+        std::memcpy(to, from, bytes);
+        to += bytes;
+    };
+    if (size_t(runs) * BandRunBytes(cost) < size_t(n) * BandPointBytes(cost)) {
+        head.runs = runs;
+        tail.resize(size_t(runs) * BandRunBytes(cost));
+        to = tail.data();
+        for (uint32_t i = 0; i < n;) {
+            uint32_t len = 1;
+            while (i + len < n && same(k + i + len, k + i)) ++len;
+            const size_t p = k + i;
+            put(&len, sizeof len);
+            put(&b.ids[p], sizeof(int32_t));
+            put(&b.t[p], sizeof(float));
+            put(&b.cosine[p], sizeof(float));
+            put(&b.color[p], sizeof(Vec3));
+            if (cost) put(&b.cost[p], sizeof(Vec3));
+            i += len;
+        }
+        return;
+    }
+    head.runs = 0;
+    tail.resize(size_t(n) * BandPointBytes(cost));
+    to = tail.data();
+    put(b.ids.data() + k, n * sizeof(int32_t));
+    put(b.t.data() + k, n * sizeof(float));
+    put(b.cosine.data() + k, n * sizeof(float));
+    put(b.color.data() + k, n * sizeof(Vec3));
+    if (cost) put(b.cost.data() + k, n * sizeof(Vec3));
 }
 
 void CachedPu::AskForWork() {

@@ -22,6 +22,11 @@
 
 namespace setmpi {
 
+// Points k .. k + n - 1 of a band's buffers as a BandResults message's tail: field arrays, or
+// runs of equal points where that is smaller (sets head.runs).
+void PackBandPoints(const FrameBuffers& buffers, size_t k, uint32_t n, bool cost, BandResults& head,
+                    std::vector<char>& tail);
+
 class CachedPu {
 public:
     CachedPu(Router& router, const RoleSettings& options, const Scene& scene,

@@ -406,5 +406,62 @@ TEST(HostRole, TakesBandResultsFieldByField) {
     EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);
 }
 
+// Band results as runs of equal points (a mostly empty image): PackBandPoints sends runs only
+// where they are smaller, the host spreads each run over its points, and runs that do not
+// cover the band's points are an error.
+TEST(HostRole, TakesBandResultsAsRuns) {
+    HostAndPu hp(Options{}, 4, 8);
+    Router& host = hp.host;
+    Router& pu = hp.pu;
+    HostRole& role = *hp.role;
+    const WorkRange got = hp.AskForWork(16);
+    ASSERT_GE(got.count, 8u);
+    // Points 0-5 the background, 6 a hit, 7 the background again: three runs.
+    FrameBuffers b;
+    b.Resize(4, 8);
+    const uint32_t n = 8;
+    for (uint32_t i = 0; i < n; ++i) {
+        b.ids[i] = i == 6 ? 42 : -1;
+        b.t[i] = i == 6 ? 2.5f : kInf;
+        b.cosine[i] = i == 6 ? 0.5f : 0.0f;
+        b.color[i] = i == 6 ? Vec3(1, 2, 3) : Vec3(0.1f, 0.2f, 0.3f);
+    }
+    BandResults head{got.first, 9, 0, 0};
+    std::vector<char> tail;
+    PackBandPoints(b, 0, n, false, head, tail);
+    EXPECT_EQ(head.runs, 3u);
+    EXPECT_EQ(tail.size(), 3 * BandRunBytes(false));
+    pu.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size());
+    std::vector<char> m;
+    ASSERT_TRUE(host.Receive(m));
+    role.OnBandResults(m);
+    EXPECT_EQ(role.Received(), n);
+    for (uint32_t i = 0; i < n; ++i) {
+        const size_t k = got.first + i;
+        EXPECT_EQ(hp.buffers.ids[k], b.ids[i]) << i;
+        EXPECT_EQ(hp.buffers.t[k], b.t[i]) << i;
+        EXPECT_EQ(hp.buffers.cosine[k], b.cosine[i]) << i;
+        EXPECT_EQ(hp.buffers.color[k], b.color[i]) << i;
+    }
+    // Every point different: the field arrays are smaller, and they are what goes.
+    for (uint32_t i = 0; i < n; ++i) b.ids[i] = int32_t(i);
+    PackBandPoints(b, 0, n, false, head, tail);
+    EXPECT_EQ(head.runs, 0u);
+    EXPECT_EQ(tail.size(), n * BandPointBytes(false));
+    // Runs of 7 points for a band of 8 are refused.
+    for (uint32_t i = 0; i < n; ++i) {
+        b.ids[i] = -1;
+        b.t[i] = kInf;
+        b.cosine[i] = 0.0f;
+        b.color[i] = Vec3(0.1f, 0.2f, 0.3f);
+    }
+    head = BandResults{got.first + n, 0, 0, 0};
+    PackBandPoints(b, 0, n - 1, false, head, tail);
+    ASSERT_EQ(head.runs, 1u);
+    pu.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size());
+    ASSERT_TRUE(host.Receive(m));
+    EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);
+}
+
 }  // namespace
 }  // namespace setmpi
