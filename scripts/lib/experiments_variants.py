@@ -365,25 +365,31 @@ def break_even(p, message_s, byte_s, test_s):
 
 
 def tree_plot(plt, rows, path):
+    """Per L (columns): the trace time (top) and the iPSC/2 model's time (bottom) against P,
+    each scene a line, relative to no tree."""
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-    for ax, metric, name in ((axes[0], "time_ratio", f"trace time / no tree (np {TREE_NP}, measured here)"),
-                             (axes[1], "model_ratio", "iPSC/2 model's run time / no tree")):
-        for l in TREE_L:
+    fig, axes = plt.subplots(2, len(TREE_L), figsize=(4.2 * len(TREE_L), 6.4), sharex=True, squeeze=False)
+    for col, l in enumerate(TREE_L):
+        for row, (metric, name) in enumerate((("time_ratio", f"trace time / no tree (np {TREE_NP}, here)"),
+                                              ("model_ratio", "iPSC/2 model / no tree"))):
+            ax = axes[row][col]
             for s in scenes:
                 pts = sorted((r["p"], r[metric]) for r in rows if r["scene"] == s and r["l"] == l and r[metric])
                 if pts:
-                    ax.plot([1] + [x for x, _ in pts], [1.0] + [y for _, y in pts], marker="o", lw=1,
-                            alpha=0.8, label=f"{s}, L {l}")
-        ax.axhline(1.0, color="black", lw=0.8)
-        ax.set_xscale("log", base=2)
-        ax.set_xlabel("P (PUs testing one list)")
-        ax.set_ylabel(name)
-        ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=6, ncol=2)
+                    ax.plot([1] + [x for x, _ in pts], [1.0] + [y for _, y in pts], marker="o", lw=1, label=s)
+            ax.axhline(1.0, color="black", lw=0.8)
+            ax.set_xscale("log", base=2)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(f"lists longer than L = {l} shared")
+            if row == 1:
+                ax.set_xlabel("P (PUs testing one list)")
+            if col == 0:
+                ax.set_ylabel(name)
+    axes[0][0].legend(fontsize=7)
     fig.suptitle("8.6: a subcube of PUs testing each long candidate list")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
@@ -424,7 +430,12 @@ def section_86(rows, png, here_costs):
     every = [r for r in rows if r["p"] > 1 and r["l"] == 0 and r["tree_jobs"]]
     few = [r for r in rows if r["p"] > 1 and r["l"] != 0]
     ref_mpr = [r["messages_per_ray"] for r in rows if r["p"] == 1]
-    model_gain = sorted({r["scene"] for r in rows if r["p"] > 1 and r["model_ratio"] and r["model_ratio"] < 0.95})
+    # Runs that shared nothing show how far the model moves by itself: the on-demand dealing
+    # gives the busiest rank a different load from run to run.
+    idle = [r["model_ratio"] for r in rows if r["p"] > 1 and not r["tree_jobs"] and r["model_ratio"]]
+    floor = min(idle) if idle else 0.95
+    model_gain = sorted({r["scene"] for r in rows if r["p"] > 1 and r["tree_jobs"] and r["model_ratio"]
+                         and r["model_ratio"] < min(0.95, floor)})
     out += ["**Reading.** " +
             (f"With L 0 (every window with candidates shared: {span([r['candidates_per_job'] for r in every], '.1f')} "
              f"candidates a window) the tree takes {span([r['time_ratio'] for r in every])} of the time without it "
@@ -433,9 +444,11 @@ def section_86(rows, png, here_costs):
             (f"With L 16 or 64 few windows are that long (0-{max(r['tree_jobs'] for r in few)} in a run), and "
              f"the times ({span([r['time_ratio'] for r in few])}) are those of no tree within this machine's noise. "
              if few else "") +
-            (f"The iPSC/2 model, where a test (400 us) costs more than a message (350 us), has the tree gain 5% or "
-             f"more on {', '.join(model_gain)} (the longest lists here), and lose or break even elsewhere. "
-             if model_gain else "The iPSC/2 model has it gain nowhere on these runs. ") +
+            (f"The iPSC/2 model moves by {span(idle)} on runs that shared nothing (the dealing of start rays "
+             "changes the busiest rank's load from run to run), so only gains beyond that count: " if idle else "") +
+            (f"there, where a test (400 us) costs more than a message (350 us), the tree gains on "
+             f"{', '.join(model_gain)}. " if model_gain else "by that measure the model has the tree gain on no "
+             "scene of these runs, whose lists are short. ") +
             "Per ray the dissertation's expectation holds where a test costs about a message or more, as on the "
             f"iPSC/2 (a group of 2 answers sooner from {break_even(2, IPSC2_MESSAGE_S, IPSC2_BYTE_S, IPSC2_TEST_S)} "
             f"candidates, of 4 from {break_even(4, IPSC2_MESSAGE_S, IPSC2_BYTE_S, IPSC2_TEST_S)}); here a test "
