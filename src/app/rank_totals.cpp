@@ -25,6 +25,10 @@ double MaxOverMean(const std::vector<double>& v) {
 // own through the boxes it has cached.
 uint64_t StepsWalked(const RankTotals& t) { return t.render.Total().steps + t.au.store.steps; }
 
+// The intersection tests a rank made: its own rays', and with --intersect-tree the shares it
+// tested for other PUs.
+uint64_t TestsMade(const RankTotals& t) { return t.render.Total().attempted + t.pu.treeTests; }
+
 double Mean(double sum, uint64_t samples) { return samples ? sum / double(samples) : 0; }
 
 // The registry of a rank's statistics: one row per per_rank field of the JSON, in its order.
@@ -47,9 +51,7 @@ const StatDef<RankTotals> kRankStats[] = {
     {"requests_sent", ReadMember<&RankTotals::pu, &PuCounters::requests>, false},
     {"requests_local", ReadMember<&RankTotals::pu, &PuCounters::localRequests>, false},
     {"request_messages", ReadMember<&RankTotals::pu, &PuCounters::requestMessages>, false},
-    // With --intersect-tree a PU also makes tests for other PUs (tree_tests).
-    {"tests", [](const RankTotals& t) -> StatValue { return t.render.Total().attempted + t.pu.treeTests; },
-     false},
+    {"tests", [](const RankTotals& t) -> StatValue { return TestsMade(t); }, false},
     {"steps", [](const RankTotals& t) -> StatValue { return StepsWalked(t); }, false},
     {"queues/input_max", ReadMember<&RankTotals::pu, &PuCounters::inputQueueMax>, false},
     {"queues/input_mean",
@@ -219,7 +221,7 @@ void ModelRun(const std::vector<RankTotals>& all, const RankLayout& layout, cons
         w.forwards = t.router.forwards;
         w.bytesForwarded = t.router.forwardBytes;
         const TraceCounters traced = t.render.Total();
-        w.tests = traced.attempted + t.pu.treeTests;
+        w.tests = TestsMade(t);
         w.steps = StepsWalked(t);
         w.raysShaded = traced.rays;
         w.requestsServed = t.au.store.requests;

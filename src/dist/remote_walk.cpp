@@ -180,6 +180,11 @@ size_t RemoteWalk::Gather() {
     return gathered_.size();
 }
 
+void RemoteWalk::Share(size_t r, size_t shares, std::vector<Candidate>& out) const {
+    out.clear();
+    for (size_t i = r; i < gathered_.size(); i += shares) out.push_back(gathered_[i]);
+}
+
 bool RemoteWalk::AdvanceWith(const Hit& found, TraceCounters& counters) {
     // Every gathered object has been decided (tested or proved a miss by its marks); the
     // repeats left out are what the mailbox avoided.
@@ -235,13 +240,12 @@ Hit TraceWithStores(const PuSetView& view, const std::vector<const FaceSource*>&
             if (walk.Advance(counters)) break;
             continue;
         }
-        // As --intersect-tree's group: every shares-th candidate tested apart, hits reduced.
+        // As --intersect-tree's group: the shares tested apart, their hits reduced.
         walk.Gather();
-        const std::vector<Candidate>& all = walk.Gathered();
         Hit best;
+        std::vector<Candidate> share;
         for (size_t r = 0; r < shares; ++r) {
-            std::vector<Candidate> share;
-            for (size_t i = r; i < all.size(); i += shares) share.push_back(all[i]);
+            walk.Share(r, shares, share);
             const Hit h = RemoteWalk::TestShare(view, ray, anyHit, share.data(), share.size(), counters);
             if (h.Valid() && Closer(h.t, h.primId, best)) best = h;
         }

@@ -85,7 +85,16 @@ public:
     // ray enters it); testing them too changes the tests made, not the hit.
     size_t Gather();
     const std::vector<Candidate>& Gathered() const { return gathered_; }
+    // Share r of `shares` of the gathered candidates: every shares-th one from the r-th, so
+    // each share runs from near to far and stops early where the whole list would.
+    void Share(size_t r, size_t shares, std::vector<Candidate>& out) const;
     bool AdvanceWith(const Hit& found, TraceCounters& counters);
+    // The gathered candidates tested here, one after another (the same tests as Advance),
+    // then on as AdvanceWith: for a window gathered and not handed out.
+    bool AdvanceGathered(TraceCounters& counters) {
+        return AdvanceWith(TestShare(*view_, ray_, anyHit_, gathered_.data(), gathered_.size(), counters),
+                           counters);
+    }
     // Tests candidates of `ray` (distinct, in order of t) as Advance does, without a
     // mailbox: their nearest hit (the first hit with anyHit), stopping at candidates entered
     // beyond the nearest found.

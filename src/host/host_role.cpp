@@ -82,53 +82,53 @@ void HostRole::OnBandResults(const std::vector<char>& m) {
     const size_t n = h.count;
     const bool cost = band.hasCost != 0;
     const size_t want = band.runs ? size_t(band.runs) * BandRunBytes(cost) : n * BandPointBytes(cost);
-    if (m.size() != sizeof(MsgHeader) + sizeof band + want || uint64_t(band.first) + n > next_) {
+    const char* at = m.data() + sizeof(MsgHeader) + sizeof band;
+    // Runs of equal points must cover the n points exactly, none of them empty.
+    bool covered = m.size() == sizeof(MsgHeader) + sizeof band + want;
+    if (covered && band.runs) {
+        uint64_t points = 0;
+        for (uint32_t i = 0; i < band.runs && covered; ++i) {
+            uint32_t len;
+            std::memcpy(&len, at + i * BandRunBytes(cost), sizeof len);
+            covered = len > 0;
+            points += len;
+        }
+        covered = covered && points == n;
+    }
+    if (!covered || uint64_t(band.first) + n > next_) {
         throw RuntimeFailure("rank " + std::to_string(h.src) + " sent band results of points " +
                              std::to_string(band.first) + " to " + std::to_string(band.first + n) +
-                             " in " + std::to_string(m.size()) + " bytes, which do not match");
+                             " in " + std::to_string(m.size()) + " bytes" +
+                             (band.runs ? " as " + std::to_string(band.runs) + " runs" : std::string()) +
+                             ", which do not match");
     }
-    const char* at = m.data() + sizeof(MsgHeader) + sizeof band;
+    for (size_t i = 0; i < n; ++i) Accept(band.first + uint32_t(i), h.src);
     auto take = [&](void* to, size_t bytes) {
         std::memcpy(to, at, bytes);
         at += bytes;
     };
     static_assert(sizeof(Vec3) == 3 * sizeof(float));
     if (band.runs) {
-        // Runs of equal points: their lengths must cover the n points exactly.
-        uint64_t covered = 0;
-        const char* r = at;
-        for (uint32_t i = 0; i < band.runs; ++i, r += BandRunBytes(cost)) {
-            uint32_t len;
-            std::memcpy(&len, r, sizeof len);
-            if (len == 0) covered = UINT64_MAX;  // a run of nothing: malformed
-            if (covered != UINT64_MAX) covered += len;
-        }
-        if (covered != n) {
-            throw RuntimeFailure("rank " + std::to_string(h.src) + " sent " + std::to_string(band.runs) +
-                                 " runs of band results covering " + std::to_string(covered) + " points, not " +
-                                 std::to_string(n));
-        }
-        for (size_t i = 0; i < n; ++i) Accept(band.first + uint32_t(i), h.src);
         size_t p = band.first;
         for (uint32_t i = 0; i < band.runs; ++i) {
             uint32_t len;
+            int32_t id;
+            float t, cosine;
+            Vec3 color, pointCost;
             take(&len, sizeof len);
-            take(&buffers_.ids[p], sizeof(int32_t));
-            take(&buffers_.t[p], sizeof(float));
-            take(&buffers_.cosine[p], sizeof(float));
-            take(&buffers_.color[p], sizeof(Vec3));
-            if (cost) take(&buffers_.cost[p], sizeof(Vec3));
-            for (size_t q = p + 1; q < p + len; ++q) {
-                buffers_.ids[q] = buffers_.ids[p];
-                buffers_.t[q] = buffers_.t[p];
-                buffers_.cosine[q] = buffers_.cosine[p];
-                buffers_.color[q] = buffers_.color[p];
-                if (cost) buffers_.cost[q] = buffers_.cost[p];
-            }
+            take(&id, sizeof id);
+            take(&t, sizeof t);
+            take(&cosine, sizeof cosine);
+            take(&color, sizeof color);
+            if (cost) take(&pointCost, sizeof pointCost);
+            std::fill_n(buffers_.ids.begin() + long(p), len, id);
+            std::fill_n(buffers_.t.begin() + long(p), len, t);
+            std::fill_n(buffers_.cosine.begin() + long(p), len, cosine);
+            std::fill_n(buffers_.color.begin() + long(p), len, color);
+            if (cost) std::fill_n(buffers_.cost.begin() + long(p), len, pointCost);
             p += len;
         }
     } else {
-        for (size_t i = 0; i < n; ++i) Accept(band.first + uint32_t(i), h.src);
         take(buffers_.ids.data() + band.first, n * sizeof(int32_t));
         take(buffers_.t.data() + band.first, n * sizeof(float));
         take(buffers_.cosine.data() + band.first, n * sizeof(float));

@@ -98,39 +98,40 @@ void PackBandPoints(const FrameBuffers& b, size_t k, uint32_t n, bool cost, Band
                std::memcmp(&b.color[i], &b.color[j], sizeof(Vec3)) == 0 &&
                (!cost || std::memcmp(&b.cost[i], &b.cost[j], sizeof(Vec3)) == 0);
     };
-    uint32_t runs = n > 0 ? 1 : 0;
-    for (uint32_t i = 1; i < n; ++i) runs += !same(k + i, k + i - 1);
-    char* to = nullptr;
+    std::vector<uint32_t> runs;  // their lengths
+    for (uint32_t i = 0; i < n; ++i) {
+        if (i > 0 && same(k + i, k + i - 1)) {
+            ++runs.back();
+        } else {
+            runs.push_back(1);
+        }
+    }
+    const bool asRuns = runs.size() * BandRunBytes(cost) < size_t(n) * BandPointBytes(cost);
+    head.runs = asRuns ? uint32_t(runs.size()) : 0u;
+    tail.resize(asRuns ? runs.size() * BandRunBytes(cost) : size_t(n) * BandPointBytes(cost));
+    char* to = tail.data();
     auto put = [&](const void* from, size_t bytes) {
         std::memcpy(to, from, bytes);
         to += bytes;
     };
-    if (size_t(runs) * BandRunBytes(cost) < size_t(n) * BandPointBytes(cost)) {
-        head.runs = runs;
-        tail.resize(size_t(runs) * BandRunBytes(cost));
-        to = tail.data();
-        for (uint32_t i = 0; i < n;) {
-            uint32_t len = 1;
-            while (i + len < n && same(k + i + len, k + i)) ++len;
-            const size_t p = k + i;
-            put(&len, sizeof len);
-            put(&b.ids[p], sizeof(int32_t));
-            put(&b.t[p], sizeof(float));
-            put(&b.cosine[p], sizeof(float));
-            put(&b.color[p], sizeof(Vec3));
-            if (cost) put(&b.cost[p], sizeof(Vec3));
-            i += len;
-        }
+    if (!asRuns) {
+        put(b.ids.data() + k, n * sizeof(int32_t));
+        put(b.t.data() + k, n * sizeof(float));
+        put(b.cosine.data() + k, n * sizeof(float));
+        put(b.color.data() + k, n * sizeof(Vec3));
+        if (cost) put(b.cost.data() + k, n * sizeof(Vec3));
         return;
     }
-    head.runs = 0;
-    tail.resize(size_t(n) * BandPointBytes(cost));
-    to = tail.data();
-    put(b.ids.data() + k, n * sizeof(int32_t));
-    put(b.t.data() + k, n * sizeof(float));
-    put(b.cosine.data() + k, n * sizeof(float));
-    put(b.color.data() + k, n * sizeof(Vec3));
-    if (cost) put(b.cost.data() + k, n * sizeof(Vec3));
+    size_t p = k;
+    for (const uint32_t len : runs) {
+        put(&len, sizeof len);
+        put(&b.ids[p], sizeof(int32_t));
+        put(&b.t[p], sizeof(float));
+        put(&b.cosine[p], sizeof(float));
+        put(&b.color[p], sizeof(Vec3));
+        if (cost) put(&b.cost[p], sizeof(Vec3));
+        p += len;
+    }
 }
 
 void CachedPu::AskForWork() {

@@ -196,14 +196,15 @@ Hit PuRole::Walk(const Ray& ray, bool anyHit, TraceContext& ctx) {
                              lay.faceBox, f, walk.WindowStart(), walk.WindowEnd(), local, localCounters);
             walk.Add(local.data(), local.size());
         }
-        if (ShareWindow(walk)) {
-            tree.treeFound[0] = Hit{};
+        if (treeBits_ == 0) {
+            if (walk.Advance(ctx.counters)) break;
+        } else if (ShareWindow(walk)) {
             ShareTests(tree, walk, ticket, ctx.counters);
             WaitForLists(tree);
             if (walk.AdvanceWith(tree.treeFound[0], ctx.counters)) break;
-            continue;
+        } else if (walk.AdvanceGathered(ctx.counters)) {
+            break;
         }
-        if (walk.Advance(ctx.counters)) break;
     }
     ctx.counters.steps += localCounters.steps;
     ctx.counters.rejectedByFace += localCounters.rejected;
@@ -278,7 +279,6 @@ void PuRole::WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occ
             bool shared[kWalksPerTree] = {};
             for (size_t w = 0; w < count; ++w) {
                 if (going[w] && ShareWindow(tree.walks[w])) {
-                    tree.treeFound[w] = Hit{};
                     ShareTests(tree, tree.walks[w], Ticket(slot, uint32_t(w)), ctx.counters);
                     shared[w] = true;
                 }
@@ -287,7 +287,10 @@ void PuRole::WalkAnyHits(const Ray* rays, size_t n, TraceContext& ctx, bool* occ
             for (size_t w = 0; w < count; ++w) {
                 if (!going[w]) continue;
                 RemoteWalk& walk = tree.walks[w];
-                if (shared[w] ? walk.AdvanceWith(tree.treeFound[w], ctx.counters) : walk.Advance(ctx.counters)) {
+                const bool over = shared[w]        ? walk.AdvanceWith(tree.treeFound[w], ctx.counters)
+                                  : treeBits_ > 0 ? walk.AdvanceGathered(ctx.counters)
+                                                  : walk.Advance(ctx.counters);
+                if (over) {
                     going[w] = false;
                     --left;
                 }
@@ -304,13 +307,10 @@ bool PuRole::ShareWindow(RemoteWalk& walk) const {
 }
 
 void PuRole::ShareTests(Tree& tree, RemoteWalk& walk, uint32_t ticket, TraceCounters& counters) {
-    const std::vector<Candidate>& list = walk.Gathered();
     const Ray& ray = walk.GetRay();
     const bool anyHit = walk.AnyHit();
     const int me = router_.Rank();
     const size_t group = size_t(1) << treeBits_;
-    // Share r takes every group-th candidate from the r-th: each share runs from near to far,
-    // so each stops early where the whole list would.
     std::vector<Candidate> share;
     TestJob job;
     job.root = me;
@@ -323,20 +323,18 @@ void PuRole::ShareTests(Tree& tree, RemoteWalk& walk, uint32_t ticket, TraceCoun
     job.anyHit = anyHit;
     job.shadow = ray.shadow;
     for (size_t r = 1; r < group; ++r) {
-        share.clear();
-        for (size_t i = r; i < list.size(); i += group) share.push_back(list[i]);
+        walk.Share(r, group, share);
         job.nCandidates = uint32_t(share.size());
         router_.Send(me ^ int(r), kMsgTestJob, 0, 1, &job, sizeof(TestJob), share.data(),
                      share.size() * sizeof(Candidate));
     }
-    share.clear();
-    for (size_t i = 0; i < list.size(); i += group) share.push_back(list[i]);
+    walk.Share(0, group, share);
     tree.treeFound[WalkOf(ticket)] = RemoteWalk::TestShare(view_, ray, anyHit, share.data(), share.size(), counters);
     // The root's children in the reduction tree (binomial, along the subcube's links): the
     // ranks across each of its bits, each owing the hit of its subtree.
     tree.pending += uint32_t(treeBits_);
     ++counters_.treeJobs;
-    counters_.treeCandidates += list.size();
+    counters_.treeCandidates += walk.Gathered().size();
 }
 
 PuRole::MemberJob& PuRole::Member(int root, uint32_t ticket) {
@@ -367,16 +365,15 @@ void PuRole::SendUpIfDone(int root, uint32_t ticket) {
 void PuRole::OnTestJob(const std::vector<char>& m) {
     const TestJob& job = ItemsOf<TestJob>(m)[0];
     CHECK_LE(sizeof(MsgHeader) + sizeof(TestJob) + size_t(job.nCandidates) * sizeof(Candidate), m.size());
-    // Copied out: the candidates follow the job unaligned for nothing, but a copy costs little.
-    std::vector<Candidate> share(job.nCandidates);
-    std::memcpy(share.data(), m.data() + sizeof(MsgHeader) + sizeof(TestJob), share.size() * sizeof(Candidate));
+    // The candidates follow the job, aligned as its fields are (messages are built aligned).
+    const Candidate* share = reinterpret_cast<const Candidate*>(&job + 1);
     Ray ray;
     ray.origin = Vec3(job.o[0], job.o[1], job.o[2]);
     ray.dir = Vec3(job.d[0], job.d[1], job.d[2]);
     ray.t = Interval{job.tMin, job.tMax};
     ray.shadow = job.shadow != 0;
     TraceCounters counters;
-    const Hit found = RemoteWalk::TestShare(view_, ray, job.anyHit != 0, share.data(), share.size(), counters);
+    const Hit found = RemoteWalk::TestShare(view_, ray, job.anyHit != 0, share, job.nCandidates, counters);
     ++counters_.treeShares;
     counters_.treeTests += counters.attempted;
     MemberJob& mj = Member(job.root, job.ticket);

@@ -84,9 +84,10 @@ private:
     }
     // Suspends the running tree until every list it asked for is in.
     void WaitForLists(Tree& tree);
-    // --intersect-tree: whether the walk's gathered window goes to the group, and handing it
-    // out: a share to every other PU of the subcube, this PU's own tested here; the group's
-    // children then owe their subtrees' hits (tree.pending).
+    // --intersect-tree: gathers the walk's window and says whether it goes to the group
+    // (else AdvanceGathered tests it here); handing it out: a share to every other PU of the
+    // subcube, this PU's own tested here; the group's children then owe their subtrees' hits
+    // (tree.pending).
     bool ShareWindow(RemoteWalk& walk) const;
     void ShareTests(Tree& tree, RemoteWalk& walk, uint32_t ticket, TraceCounters& counters);
     // A member's part of a job: its share's hit merged with its children's, sent up to its

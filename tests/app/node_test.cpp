@@ -416,14 +416,15 @@ TEST(HostRole, TakesBandResultsAsRuns) {
     HostRole& role = *hp.role;
     const WorkRange got = hp.AskForWork(16);
     ASSERT_GE(got.count, 8u);
-    // Points 0-5 the background, 6 a hit, 7 the background again: three runs.
+    // Points 0-5 alike, 6 another, 7 like 0-5 again: three runs. No field is what the host's
+    // buffers start with, so every point must come from its run.
     FrameBuffers b;
     b.Resize(4, 8);
     const uint32_t n = 8;
     for (uint32_t i = 0; i < n; ++i) {
-        b.ids[i] = i == 6 ? 42 : -1;
-        b.t[i] = i == 6 ? 2.5f : kInf;
-        b.cosine[i] = i == 6 ? 0.5f : 0.0f;
+        b.ids[i] = i == 6 ? 42 : 7;
+        b.t[i] = i == 6 ? 2.5f : 9.0f;
+        b.cosine[i] = i == 6 ? 0.5f : 0.75f;
         b.color[i] = i == 6 ? Vec3(1, 2, 3) : Vec3(0.1f, 0.2f, 0.3f);
     }
     BandResults head{got.first, 9, 0, 0};

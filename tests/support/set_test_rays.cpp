@@ -175,4 +175,20 @@ std::vector<Ray> MixedRays(const Scene& scene, size_t n, uint64_t seed) {
 }
 
 
+std::vector<LayoutCase> SpreadAndClustered(size_t nPrims, uint64_t seed, size_t nRays) {
+    std::vector<LayoutCase> cases;
+    for (const Layout layout : {Layout::kSpread, Layout::kClustered}) {
+        RandomSceneOptions so;
+        so.nPrims = nPrims;
+        so.seed = seed + (layout == Layout::kClustered);
+        so.layout = layout;
+        so.degenerateFraction = 0.03;
+        LayoutCase c{RandomScene(so), {}, {}};
+        c.rays = MixedRays(c.scene, nRays, so.seed);
+        c.brute = BruteForceAnswers(c.scene, c.rays);
+        cases.push_back(std::move(c));
+    }
+    return cases;
+}
+
 }  // namespace setmpi::testutil

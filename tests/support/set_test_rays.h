@@ -10,6 +10,7 @@
 #include "common/geometry/geometry.h"
 #include "common/geometry/scene.h"
 #include "common/set/structure.h"
+#include "support/random_scenes.h"
 
 namespace setmpi::testutil {
 
@@ -35,5 +36,14 @@ std::vector<Ray> SpecialRays(const Scene& scene, const SetStructure& set, size_t
 
 // Half RandomRays (with the structure's slice positions as its planes), half SpecialRays.
 std::vector<Ray> MixedRays(const Scene& scene, size_t n, uint64_t seed);
+
+// A spread and a clustered random scene (seeds `seed` and seed + 1, 3% degenerate), each with
+// `nRays` mixed rays and brute force's answers: the cases of the slice walk's exactness tests.
+struct LayoutCase {
+    Scene scene;
+    std::vector<Ray> rays;
+    BruteAnswers brute;
+};
+std::vector<LayoutCase> SpreadAndClustered(size_t nPrims, uint64_t seed, size_t nRays);
 
 }  // namespace setmpi::testutil

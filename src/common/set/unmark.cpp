@@ -20,11 +20,7 @@ UnmarkIndex::UnmarkIndex(const SetStructure& set) : set_(&set) {
     if (total >= kDeleted) throw std::length_error("--repeat-check unmark: more than 2^32 - 1 list entries");
     total_ = uint32_t(total);
 
-    uint32_t maxId = 0;
-    for (int a = 0; a < 3; ++a)
-        for (uint32_t k = 0; k < set.NumSlices(a); ++k)
-            for (uint32_t id : set.GetSlice(a, k).ids) maxId = std::max(maxId, id + 1);
-    occStart_.assign(size_t(maxId) + 1, 0);
+    occStart_.assign(set.GetScene().NumPrims() + 1, 0);
     for (int a = 0; a < 3; ++a)
         for (uint32_t k = 0; k < set.NumSlices(a); ++k)
             for (uint32_t id : set.GetSlice(a, k).ids) ++occStart_[id + 1];
@@ -54,7 +50,6 @@ void UnmarkIndex::BeginRay(TraceContext& ctx) const {
 }
 
 void UnmarkIndex::Unmark(uint32_t id, TraceContext& ctx) const {
-    if (size_t(id) + 1 >= occStart_.size()) return;  // in no slice's lists (Initial_List only)
     const uint32_t begin = occStart_[id], end = occStart_[id + 1];
     if (begin == end) return;
     for (uint32_t p = begin; p < end; ++p) ctx.unmarkLists[occPos_[p]] = kDeleted;

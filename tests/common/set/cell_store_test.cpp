@@ -73,17 +73,11 @@ TEST(CellStoreQuadtree, EveryCellListsWhatTheArrayLists) {
 }
 
 TEST(CellStoreQuadtree, SliceWalkMatchesBruteForce) {
-    for (const Layout layout : {Layout::kSpread, Layout::kClustered}) {
-        RandomSceneOptions so;
-        so.nPrims = 800;
-        so.seed = layout == Layout::kSpread ? 11 : 12;
-        so.layout = layout;
-        so.degenerateFraction = 0.03;
-        const Scene scene = testutil::RandomScene(so);
-        const std::vector<Ray> rays = testutil::MixedRays(scene, 3000, so.seed);
-        const testutil::BruteAnswers brute = testutil::BruteForceAnswers(scene, rays);
-        const std::vector<Hit>& want = brute.nearest;
-        const std::vector<char>& wantOccluded = brute.occluded;
+    for (const testutil::LayoutCase& c : testutil::SpreadAndClustered(800, 11, 3000)) {
+        const Scene& scene = c.scene;
+        const std::vector<Ray>& rays = c.rays;
+        const std::vector<Hit>& want = c.brute.nearest;
+        const std::vector<char>& wantOccluded = c.brute.occluded;
         for (const uint8_t marking : {uint8_t(0), uint8_t(kMarkSphere | kMarkPlane)}) {
             SetOptions o = Options(CellSizing::kVarying, CellStore::kQuadtree);
             o.marking = marking;

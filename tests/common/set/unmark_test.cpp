@@ -13,7 +13,6 @@
 namespace setmpi {
 namespace {
 
-using testutil::Layout;
 using testutil::RandomSceneOptions;
 
 SetOptions Options(RepeatCheck check, CellStore store, uint8_t marking) {
@@ -35,17 +34,11 @@ std::vector<uint32_t> OriginalLists(const SetStructure& set) {
 }
 
 TEST(RepeatCheckUnmark, SliceWalkMatchesBruteForceAndTheMailboxsTests) {
-    for (const Layout layout : {Layout::kSpread, Layout::kClustered}) {
-        RandomSceneOptions so;
-        so.nPrims = 700;
-        so.seed = layout == Layout::kSpread ? 21 : 22;
-        so.layout = layout;
-        so.degenerateFraction = 0.03;
-        const Scene scene = testutil::RandomScene(so);
-        const std::vector<Ray> rays = testutil::MixedRays(scene, 3000, so.seed);
-        const testutil::BruteAnswers brute = testutil::BruteForceAnswers(scene, rays);
-        const std::vector<Hit>& want = brute.nearest;
-        const std::vector<char>& wantOccluded = brute.occluded;
+    for (const testutil::LayoutCase& c : testutil::SpreadAndClustered(700, 21, 3000)) {
+        const Scene& scene = c.scene;
+        const std::vector<Ray>& rays = c.rays;
+        const std::vector<Hit>& want = c.brute.nearest;
+        const std::vector<char>& wantOccluded = c.brute.occluded;
         for (const CellStore store : {CellStore::kArray, CellStore::kQuadtree}) {
             for (const uint8_t marking : {uint8_t(0), uint8_t(kMarkSphere | kMarkPlane)}) {
                 const std::string what = std::string(store == CellStore::kArray ? "array" : "quadtree") +
