@@ -146,18 +146,10 @@ void WriteAll(const Options& options, const FrameSpec& frame, const FrameBuffers
             written.push_back(pngPath);
         }
     } else {
-        const std::vector<Vec3> pixels = ResolvePixels(frame, buffers.color);
         const bool cost = options.render.aovCost;
         const bool au = cost && !buffers.firstAu.empty();
         ImageF img(frame.width, frame.height, Channels({"R", "G", "B"}, cost, au));
-        for (int y = 0; y < frame.height; ++y) {
-            for (int x = 0; x < frame.width; ++x) {
-                const Vec3& c = pixels[size_t(y) * size_t(frame.width) + size_t(x)];
-                img.Set(x, y, 0, c.x);
-                img.Set(x, y, 1, c.y);
-                img.Set(x, y, 2, c.z);
-            }
-        }
+        ResolvePixelsInto(frame, buffers.color, img.data.data(), size_t(img.NumChannels()));
         std::vector<ExrPixelType> types(3, type);
         if (options.render.aovCost) {
             AddCost(img, 3, ResolvePixels(frame, buffers.cost), pngPath, written);

@@ -88,7 +88,7 @@ int RunDistributed(MpiSession& mpi, const Options& options, const PreparedScene&
     watchdog.Leave();
 
     FrameBuffers hostBuffers;
-    if (isHost) hostBuffers.Resize(frame.GridWidth(), frame.GridHeight());
+    if (isHost) hostBuffers.Resize(frame.GridWidth(), frame.GridHeight(), options.render.aovCost);
     // On by default: mpirun hides the terminal from the ranks (it forwards their stderr).
     const bool showProgress = isHost && !options.quiet && options.progress.value_or(true);
     ProgressBar progress(uint64_t(frame.GridWidth()) * uint64_t(frame.GridHeight()),

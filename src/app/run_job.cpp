@@ -77,7 +77,7 @@ std::vector<char> PackRows(const std::vector<int>& rows, const FrameBuffers& b,
         out.PutArray(b.t.data() + k, w);
         out.PutArray(b.cosine.data() + k, w);
         out.PutArray(b.color.data() + k, w);
-        out.PutArray(b.cost.data() + k, w);
+        if (!b.cost.empty()) out.PutArray(b.cost.data() + k, w);  // --aov cost
     }
     return out.bytes;
 }
@@ -92,7 +92,7 @@ void UnpackRows(const std::vector<char>& in, FrameBuffers& b, RenderStats& stats
         r.GetArray(b.t.data() + k, w);
         r.GetArray(b.cosine.data() + k, w);
         r.GetArray(b.color.data() + k, w);
-        r.GetArray(b.cost.data() + k, w);
+        if (!b.cost.empty()) r.GetArray(b.cost.data() + k, w);
     }
 }
 
@@ -216,7 +216,7 @@ int RunJob(MpiSession& mpi, const Options& options) {
     }
 
     FrameBuffers buffers;
-    buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    buffers.Resize(frame.GridWidth(), frame.GridHeight(), options.render.aovCost);
     const std::vector<int> rows = MyRows(frame.GridHeight(), mpi.Rank(), mpi.Size());
     // On by default on a terminal, and under mpirun, which hides the terminal from the ranks
     // (it forwards their stderr to the user's): -q or --no-progress turn it off.

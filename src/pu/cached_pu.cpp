@@ -66,7 +66,7 @@ bool CachedPu::Step() {
     std::vector<int> rows;
     for (uint32_t row = r.first / gw; row < (r.first + r.count) / gw; ++row) rows.push_back(int(row));
     // The buffers hold the band only: a PU needs no image of its own.
-    buffers_.ResizeBand(int(gw), rows.front(), int(rows.size()));
+    buffers_.ResizeBand(int(gw), rows.front(), int(rows.size()), options_.render.aovCost);
     RenderStats band;
     renderer_.RenderRows(rows, buffers_, band, nullptr);
     stats_ += band;

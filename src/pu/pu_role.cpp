@@ -79,7 +79,7 @@ PuRole::PuRole(Router& router, const RankLayout& layout, const RoleSettings& opt
              options.dist.cacheBytes > 0 ? size_t(options.dist.cacheBytes) : SIZE_MAX) {
     accel_ = std::make_unique<PuAccelerator>(*this);
     renderer_ = std::make_unique<Renderer>(scene, *accel_, options.render, frame);
-    buffers_.Resize(frame.GridWidth(), frame.GridHeight());
+    buffers_.Resize(frame.GridWidth(), frame.GridHeight(), options.render.aovCost);
     outbox_.resize(layout.aus.size());
     boxOutbox_.resize(layout.aus.size());
     owed_.assign(layout.aus.size(), 0);
@@ -427,13 +427,15 @@ void PuRole::StartTree(uint32_t k) {
 
 void PuRole::FinishTree(Tree& t) {
     const size_t k = t.k;
-    PointResult r;
+    PointResult r{};
     r.k = t.k;
     r.primId = buffers_.ids[k];
     r.t = buffers_.t[k];
     r.cosine = buffers_.cosine[k];
     r.color[0] = buffers_.color[k].x, r.color[1] = buffers_.color[k].y, r.color[2] = buffers_.color[k].z;
-    r.cost[0] = buffers_.cost[k].x, r.cost[1] = buffers_.cost[k].y, r.cost[2] = buffers_.cost[k].z;
+    if (!buffers_.cost.empty()) {  // --aov cost
+        r.cost[0] = buffers_.cost[k].x, r.cost[1] = buffers_.cost[k].y, r.cost[2] = buffers_.cost[k].z;
+    }
     r.firstAu = t.firstAu;
     r.rays = uint32_t(t.stats.Total().rays);
     results_.push_back(r);

@@ -46,7 +46,7 @@ Distributed RenderDistributed(const Scene& scene, const Options& o, int np) {
     Distributed d;
     d.scheme = o.dist.scheme;
     d.layout = RankLayout::Make(np, o.dist);
-    d.buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    d.buffers.Resize(frame.GridWidth(), frame.GridHeight(), o.render.aovCost);
     testutil::InProcNetwork net(np);
     std::vector<std::unique_ptr<testutil::InProcTransport>> transports;
     std::vector<std::unique_ptr<Router>> routers;
@@ -321,7 +321,7 @@ struct HostAndPu {
     FrameBuffers buffers;
     std::unique_ptr<HostRole> role;
     HostAndPu(const Options& o, int w, int h) : layout(RankLayout::Make(4, o.dist)) {
-        buffers.Resize(w, h);
+        buffers.Resize(w, h, o.render.aovCost);
         role = std::make_unique<HostRole>(host, layout, RoleSettingsOf(o), buffers, nullptr);
     }
     // PU 3 asks for up to `n` start rays; the range the host gave (count 0 if none).
@@ -404,6 +404,14 @@ TEST(HostRole, TakesBandResultsFieldByField) {
     pu.Send(0, kMsgBandResults, 0, n, &head, sizeof head, tail.data(), tail.size() - BandPointBytes(false));
     ASSERT_TRUE(host.Receive(m));
     EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);
+    // The cost channels, whole, for the two points not sent yet, to a run without --aov cost
+    // (whose buffers have no room for them).
+    BandResults withCost{got.first, 0, 1, 0};
+    std::vector<char> costTail(2 * BandPointBytes(true));
+    pu.Send(0, kMsgBandResults, 0, 2, &withCost, sizeof withCost, costTail.data(), costTail.size());
+    ASSERT_TRUE(host.Receive(m));
+    EXPECT_THROW(role.OnBandResults(m), RuntimeFailure);
+    EXPECT_EQ(role.Received(), n);
 }
 
 // Band results as runs of equal points (a mostly empty image): PackBandPoints sends runs only
@@ -419,7 +427,7 @@ TEST(HostRole, TakesBandResultsAsRuns) {
     // Points 0-5 alike, 6 another, 7 like 0-5 again: three runs. No field is what the host's
     // buffers start with, so every point must come from its run.
     FrameBuffers b;
-    b.Resize(4, 8);
+    b.Resize(4, 8, true);
     const uint32_t n = 8;
     for (uint32_t i = 0; i < n; ++i) {
         b.ids[i] = i == 6 ? 42 : 7;

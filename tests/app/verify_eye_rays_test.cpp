@@ -28,7 +28,7 @@ Rendered RenderWithSet() {
     r.frame.width = 24;
     r.frame.height = 16;
     r.render.mode = Mode::kPrimary;
-    r.buffers.Resize(r.frame.GridWidth(), r.frame.GridHeight());
+    r.buffers.Resize(r.frame.GridWidth(), r.frame.GridHeight(), false);
     const SetTracer set(r.scene, SetOptions{});
     Renderer renderer(r.scene, set, r.render, r.frame);
     std::vector<int> rows;

@@ -22,7 +22,7 @@ SingleRender RenderSingle(const Scene& scene, const AccelSettings& accel,
     StructureFacts facts;
     const auto accelerator = MakeAccelerator(scene, accel, facts);
     SingleRender s;
-    s.buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    s.buffers.Resize(frame.GridWidth(), frame.GridHeight(), render.aovCost);
     std::vector<int> rows;
     for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
     Renderer(scene, *accelerator, render, frame).RenderRows(rows, s.buffers, s.stats, nullptr);

@@ -43,9 +43,9 @@ TraceCounters RenderStats::Total() const {
     return t;
 }
 
-void FrameBuffers::Resize(int w, int h) { ResizeBand(w, 0, h); }
+void FrameBuffers::Resize(int w, int h, bool withCost) { ResizeBand(w, 0, h, withCost); }
 
-void FrameBuffers::ResizeBand(int w, int row0, int rows) {
+void FrameBuffers::ResizeBand(int w, int row0, int rows, bool withCost) {
     gridWidth = w;
     gridHeight = rows;
     firstPoint = size_t(row0) * size_t(w);
@@ -54,7 +54,7 @@ void FrameBuffers::ResizeBand(int w, int row0, int rows) {
     t.assign(n, kInf);
     cosine.assign(n, 0.0f);
     color.assign(n, Vec3(0.0f));
-    cost.assign(n, Vec3(0.0f));
+    cost.assign(withCost ? n : 0, Vec3(0.0f));
 }
 
 Renderer::Renderer(const Scene& scene, const Accelerator& accel, const RenderSettings& options,
@@ -426,16 +426,25 @@ bool Renderer::RenderRows(const std::vector<int>& rows, FrameBuffers& buffers,
 
 std::vector<Vec3> ResolvePixels(const FrameSpec& frame, const std::vector<Vec3>& grid) {
     if (!frame.corners) return grid;
-    const int gw = frame.GridWidth();
     std::vector<Vec3> out(size_t(frame.width) * size_t(frame.height));
+    static_assert(sizeof(Vec3) == 3 * sizeof(float));
+    ResolvePixelsInto(frame, grid, &out[0].x, 3);
+    return out;
+}
+
+void ResolvePixelsInto(const FrameSpec& frame, const std::vector<Vec3>& grid, float* out,
+                       size_t stride) {
+    const int gw = frame.corners ? frame.GridWidth() : frame.width;
     for (int j = 0; j < frame.height; ++j) {
         for (int i = 0; i < frame.width; ++i) {
             const size_t k = size_t(j) * size_t(gw) + size_t(i);
-            out[size_t(j) * size_t(frame.width) + size_t(i)] =
-                0.25f * (grid[k] + grid[k + 1] + grid[k + size_t(gw)] + grid[k + size_t(gw) + 1]);
+            const Vec3 v = frame.corners ? 0.25f * (grid[k] + grid[k + 1] + grid[k + size_t(gw)] +
+                                                    grid[k + size_t(gw) + 1])
+                                         : grid[k];
+            float* to = out + (size_t(j) * size_t(frame.width) + size_t(i)) * stride;
+            to[0] = v.x, to[1] = v.y, to[2] = v.z;
         }
     }
-    return out;
 }
 
 }  // namespace setmpi

@@ -53,9 +53,11 @@ struct FrameBuffers {
     // point on a PU of the cached scheme (which holds one band, not the image).
     size_t firstPoint = 0;
     size_t At(size_t k) const { return k - firstPoint; }
-    void Resize(int w, int h);
+    // `withCost`: --aov cost's buffer too (else `cost` stays empty: at 6144^2 its 450 MB cost
+    // the one-process run of tetra 0.6 s to touch).
+    void Resize(int w, int h, bool withCost);
     // Rows [row0, row0 + rows) of a grid w wide.
-    void ResizeBand(int w, int row0, int rows);
+    void ResizeBand(int w, int row0, int rows, bool withCost);
 };
 
 class Renderer {
@@ -194,5 +196,9 @@ private:
 
 // The image of `frame` from its grid: corners averaged 2x2 for SPD, else the grid itself.
 std::vector<Vec3> ResolvePixels(const FrameSpec& frame, const std::vector<Vec3>& gridValues);
+// The same into `out`: pixel p's three values at out[p * stride] onwards (an image's first
+// channels, written in place of a copy: at 6144^2 each copy is 450 MB to touch).
+void ResolvePixelsInto(const FrameSpec& frame, const std::vector<Vec3>& gridValues, float* out,
+                       size_t stride);
 
 }  // namespace setmpi

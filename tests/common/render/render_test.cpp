@@ -117,7 +117,7 @@ void ExpectPolledOnCallerOnly(const Accelerator& accel, int threads) {
         callers.push_back(std::this_thread::get_id());
     });
     FrameBuffers buffers;
-    buffers.Resize(frame.GridWidth(), frame.GridHeight());
+    buffers.Resize(frame.GridWidth(), frame.GridHeight(), false);
     std::vector<int> rows;
     for (int j = 0; j < frame.GridHeight(); ++j) rows.push_back(j);
     RenderStats stats;
