@@ -77,7 +77,7 @@ std::vector<char> PackRows(const std::vector<int>& rows, const FrameBuffers& b,
         out.PutArray(b.t.data() + k, w);
         out.PutArray(b.cosine.data() + k, w);
         out.PutArray(b.color.data() + k, w);
-        if (!b.cost.empty()) out.PutArray(b.cost.data() + k, w);  // --aov cost
+        if (b.HasCost()) out.PutArray(b.cost.data() + k, w);  // --aov cost
     }
     return out.bytes;
 }
@@ -92,7 +92,7 @@ void UnpackRows(const std::vector<char>& in, FrameBuffers& b, RenderStats& stats
         r.GetArray(b.t.data() + k, w);
         r.GetArray(b.cosine.data() + k, w);
         r.GetArray(b.color.data() + k, w);
-        if (!b.cost.empty()) r.GetArray(b.cost.data() + k, w);
+        if (b.HasCost()) r.GetArray(b.cost.data() + k, w);
     }
 }
 

@@ -53,7 +53,7 @@ void HostRole::OnResults(const std::vector<char>& m) {
         buffers_.t[k] = r[i].t;
         buffers_.cosine[k] = r[i].cosine;
         buffers_.color[k] = Vec3(r[i].color[0], r[i].color[1], r[i].color[2]);
-        if (!buffers_.cost.empty()) buffers_.cost[k] = Vec3(r[i].cost[0], r[i].cost[1], r[i].cost[2]);
+        if (buffers_.HasCost()) buffers_.cost[k] = Vec3(r[i].cost[0], r[i].cost[1], r[i].cost[2]);
         if (!buffers_.firstAu.empty()) buffers_.firstAu[k] = r[i].firstAu;
         raysReported_ += r[i].rays;
     }
@@ -81,7 +81,7 @@ void HostRole::OnBandResults(const std::vector<char>& m) {
     std::memcpy(&band, m.data() + sizeof(MsgHeader), sizeof band);
     const size_t n = h.count;
     const bool cost = band.hasCost != 0;
-    if (cost != !buffers_.cost.empty()) {  // the buffers hold --aov cost's channels or not
+    if (cost != buffers_.HasCost()) {  // the buffers hold --aov cost's channels or not
         throw RuntimeFailure("rank " + std::to_string(h.src) + " sent band results " +
                              (cost ? "with" : "without") + " the cost channels, which this run " +
                              (cost ? "does not keep" : "keeps"));

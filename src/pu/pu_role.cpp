@@ -433,7 +433,7 @@ void PuRole::FinishTree(Tree& t) {
     r.t = buffers_.t[k];
     r.cosine = buffers_.cosine[k];
     r.color[0] = buffers_.color[k].x, r.color[1] = buffers_.color[k].y, r.color[2] = buffers_.color[k].z;
-    if (!buffers_.cost.empty()) {  // --aov cost
+    if (buffers_.HasCost()) {  // --aov cost
         r.cost[0] = buffers_.cost[k].x, r.cost[1] = buffers_.cost[k].y, r.cost[2] = buffers_.cost[k].z;
     }
     r.firstAu = t.firstAu;

@@ -434,14 +434,13 @@ std::vector<Vec3> ResolvePixels(const FrameSpec& frame, const std::vector<Vec3>&
 
 void ResolvePixelsInto(const FrameSpec& frame, const std::vector<Vec3>& grid, float* out,
                        size_t stride) {
-    const int gw = frame.corners ? frame.GridWidth() : frame.width;
-    for (int j = 0; j < frame.height; ++j) {
-        for (int i = 0; i < frame.width; ++i) {
-            const size_t k = size_t(j) * size_t(gw) + size_t(i);
-            const Vec3 v = frame.corners ? 0.25f * (grid[k] + grid[k + 1] + grid[k + size_t(gw)] +
-                                                    grid[k + size_t(gw) + 1])
-                                         : grid[k];
-            float* to = out + (size_t(j) * size_t(frame.width) + size_t(i)) * stride;
+    const size_t w = size_t(frame.width), gw = frame.corners ? size_t(frame.GridWidth()) : w;
+    for (size_t j = 0; j < size_t(frame.height); ++j) {
+        const Vec3* row = grid.data() + j * gw;
+        float* to = out + j * w * stride;
+        for (size_t i = 0; i < w; ++i, to += stride) {
+            const Vec3 v = frame.corners ? 0.25f * (row[i] + row[i + 1] + row[i + gw] + row[i + gw + 1])
+                                         : row[i];
             to[0] = v.x, to[1] = v.y, to[2] = v.z;
         }
     }

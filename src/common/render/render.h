@@ -58,6 +58,7 @@ struct FrameBuffers {
     void Resize(int w, int h, bool withCost);
     // Rows [row0, row0 + rows) of a grid w wide.
     void ResizeBand(int w, int row0, int rows, bool withCost);
+    bool HasCost() const { return !cost.empty(); }
 };
 
 class Renderer {
