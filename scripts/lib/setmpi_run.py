@@ -4,6 +4,7 @@ import datetime
 import json
 import os
 import platform
+import resource
 import subprocess
 import time
 
@@ -38,14 +39,32 @@ def mpirun(np, mca=None):
     return cmd, env
 
 
+def machine_ticks():
+    """(stolen, all) CPU ticks of the whole machine so far, from /proc/stat's first line (Linux;
+    None elsewhere). Stolen: the time the hypervisor gave this virtual machine's CPUs to others."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [int(x) for x in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    # user nice system idle iowait irq softirq steal (guest time is inside user already)
+    return (fields[7] if len(fields) > 7 else 0), sum(fields[:8])
+
+
 def run(cmd, stats_path, timeout, env=None):
-    """Runs cmd; returns (statistics dict with "wall_s" added, None) or (None, error text)."""
+    """Runs cmd; returns (statistics dict with "wall_s", "cpu_all_s" (the CPU of every process it
+    made, added) and "stolen_share" (of the machine's CPU time while it ran; None where unknown)
+    added, None) or (None, error text)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    ticks0 = machine_ticks()
     t0 = time.time()
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     except subprocess.TimeoutExpired:
         return None, f"over {timeout:g} s"
     wall = time.time() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    ticks1 = machine_ticks()
     if proc.returncode != 0:
         lines = [l for l in proc.stderr.strip().splitlines() if l.strip()]
         # set_mpi's own message, not the banner mpirun prints after it.
@@ -55,6 +74,10 @@ def run(cmd, stats_path, timeout, env=None):
     with open(stats_path) as f:
         stats = json.load(f)
     stats["wall_s"] = wall
+    stats["cpu_all_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    stats["stolen_share"] = None
+    if ticks0 and ticks1 and ticks1[1] > ticks0[1]:
+        stats["stolen_share"] = (ticks1[0] - ticks0[0]) / (ticks1[1] - ticks0[1])
     return stats, None
 
 
